@@ -1,0 +1,23 @@
+find_package(OpenMesh REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_library(hqd
+  src/mesh.cpp
+  src/mesh_io.cpp
+  src/loops.cpp
+  src/loop_search.cpp
+  src/foliation.cpp
+  src/diffusion.cpp
+  src/pipeline.cpp
+  src/generate.cpp
+)
+target_include_directories(hqd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hqd PUBLIC OpenMeshCore Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(hqd PUBLIC _USE_MATH_DEFINES)
+target_compile_options(hqd PRIVATE -Wall -Wextra)
+
+add_executable(hqd_cli cli/main.cpp cli/report.cpp)
+set_target_properties(hqd_cli PROPERTIES OUTPUT_NAME hqd)
+target_link_libraries(hqd_cli PRIVATE hqd nlohmann_json::nlohmann_json)
+target_compile_options(hqd_cli PRIVATE -Wall -Wextra)

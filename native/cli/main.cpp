@@ -1,0 +1,213 @@
+// hqd: command-line front end of the library.
+//
+//   hqd info MESH
+//   hqd generate --genus G --resolution N --out MESH.obj
+//   hqd loops MESH [--count K] [--out LOOPS.json]
+//   hqd foliate MESH --loops LOOPS.json [--diffusion three-step|gtp] [--tol T] [--max-moves N]
+//               [--report REPORT.json] [--foliation-out F.json] [--quiet]
+//
+// Exit codes: 0 ok, 2 bad input (one line "error: ..." on stderr), 1 internal error.
+#include "report.h"
+
+#include "hqd/errors.h"
+#include "hqd/generate.h"
+#include "hqd/loop_search.h"
+#include "hqd/pipeline.h"
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+const char* kUsage =
+    "usage:\n"
+    "  hqd info MESH\n"
+    "  hqd generate --genus G [--resolution N] --out MESH.obj\n"
+    "  hqd loops MESH [--count K] [--out LOOPS.json]\n"
+    "  hqd foliate MESH --loops LOOPS.json [--diffusion three-step|gtp] [--tol T] [--max-moves N]\n"
+    "              [--report REPORT.json] [--foliation-out F.json] [--quiet]\n";
+
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> named;
+  bool has(const std::string& k) const { return named.count(k) > 0; }
+  std::string get(const std::string& k, const std::string& def = "") const {
+    auto it = named.find(k);
+    return it == named.end() ? def : it->second;
+  }
+};
+
+Args parse(int argc, char** argv, const std::vector<std::string>& flags, const std::vector<std::string>& options) {
+  Args a;
+  for (int i = 2; i < argc; ++i) {
+    std::string s = argv[i];
+    if (s.rfind("--", 0) == 0) {
+      const std::string k = s.substr(2);
+      if (std::find(flags.begin(), flags.end(), k) != flags.end()) {
+        a.named[k] = "1";
+      } else if (std::find(options.begin(), options.end(), k) != options.end()) {
+        if (i + 1 >= argc) throw hqd::InvalidInput("option --" + k + " needs a value");
+        a.named[k] = argv[++i];
+      } else {
+        throw hqd::InvalidInput("unknown option --" + k);
+      }
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+double to_double(const std::string& s, const std::string& what) {
+  try {
+    size_t n = 0;
+    double x = std::stod(s, &n);
+    if (n != s.size()) throw std::invalid_argument(s);
+    return x;
+  } catch (const std::exception&) {
+    throw hqd::InvalidInput(what + " must be a number, got '" + s + "'");
+  }
+}
+long long to_int(const std::string& s, const std::string& what) {
+  try {
+    size_t n = 0;
+    long long x = std::stoll(s, &n);
+    if (n != s.size()) throw std::invalid_argument(s);
+    return x;
+  } catch (const std::exception&) {
+    throw hqd::InvalidInput(what + " must be an integer, got '" + s + "'");
+  }
+}
+
+void write_json(const nlohmann::json& j, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw hqd::InvalidInput("cannot write '" + path + "'");
+  out << j.dump(2) << "\n";
+}
+
+std::string one_mesh(const Args& a) {
+  if (a.positional.size() != 1) throw hqd::InvalidInput("expected exactly one mesh file");
+  return a.positional[0];
+}
+
+int cmd_info(int argc, char** argv) {
+  Args a = parse(argc, argv, {}, {});
+  const auto soup = hqd::read_soup(one_mesh(a));
+  std::cout << hqd::cli::mesh_report_json(hqd::check_soup(soup)).dump(2) << "\n";
+  return 0;
+}
+
+int cmd_generate(int argc, char** argv) {
+  Args a = parse(argc, argv, {}, {"genus", "resolution", "out"});
+  if (!a.has("out")) throw hqd::InvalidInput("generate needs --out MESH.obj");
+  if (!a.has("genus")) throw hqd::InvalidInput("generate needs --genus G");
+  hqd::GenerateOptions o;
+  o.genus = static_cast<int>(to_int(a.get("genus"), "--genus"));
+  o.resolution = static_cast<int>(to_int(a.get("resolution", "32"), "--resolution"));
+  const hqd::TriMesh mesh = hqd::generate_surface(o);
+  if (!OpenMesh::IO::write_mesh(mesh, a.get("out"), OpenMesh::IO::Options(), 12))
+    throw hqd::InvalidInput("cannot write '" + a.get("out") + "'");
+  std::cout << "wrote " << a.get("out") << ": genus " << o.genus << ", " << mesh.n_vertices() << " vertices, "
+            << mesh.n_faces() << " faces\n";
+  return 0;
+}
+
+int cmd_loops(int argc, char** argv) {
+  Args a = parse(argc, argv, {}, {"count", "out"});
+  const auto loaded = hqd::load_mesh(one_mesh(a));
+  const int g = loaded.report.genus;
+  const int count = static_cast<int>(to_int(a.get("count", "1"), "--count"));
+  const int max_count = g == 1 ? 1 : 3 * g - 3;
+  if (count < 1 || count > max_count)
+    throw hqd::InvalidInput("--count must be between 1 and " + std::to_string(max_count) + " for genus " + std::to_string(g));
+  const auto conn = hqd::build_connectivity(loaded.mesh);
+  const auto candidates = hqd::candidate_loops(loaded.mesh, conn);
+  std::vector<int> order(candidates.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  const auto loops = hqd::greedy_admissible(conn, g, candidates, order, count);
+  if (static_cast<int>(loops.size()) < count)
+    throw hqd::TopologyError("found only " + std::to_string(loops.size()) + " admissible loops of " + std::to_string(count));
+  nlohmann::json j = {{"loops", nlohmann::json::array()}};
+  for (const auto& L : loops) j["loops"].push_back({{"vertices", L.vertices}, {"weight", L.weight}});
+  if (a.has("out")) write_json(j, a.get("out"));
+  else std::cout << j.dump() << "\n";
+  return 0;
+}
+
+int cmd_foliate(int argc, char** argv) {
+  Args a = parse(argc, argv, {"quiet"}, {"loops", "diffusion", "tol", "max-moves", "report", "foliation-out"});
+  const std::string mesh_path = one_mesh(a);
+  if (!a.has("loops")) throw hqd::InvalidInput("foliate needs --loops LOOPS.json");
+  hqd::FoliateOptions o;
+  const std::string method = a.get("diffusion", "three-step");
+  if (method == "three-step") o.diffusion.method = hqd::DiffusionMethod::ThreeStep;
+  else if (method == "gtp") o.diffusion.method = hqd::DiffusionMethod::Gtp;
+  else throw hqd::InvalidInput("--diffusion must be three-step or gtp, got '" + method + "'");
+  if (a.has("tol")) {
+    o.diffusion.tolerance = to_double(a.get("tol"), "--tol");
+    if (!(o.diffusion.tolerance > 0.0)) throw hqd::InvalidInput("--tol must be positive");
+  }
+  if (a.has("max-moves")) o.diffusion.max_moves = to_int(a.get("max-moves"), "--max-moves");
+  const bool quiet = a.has("quiet");
+  if (!quiet) {
+    o.diffusion.progress = [](const hqd::Progress& p) {
+      std::fprintf(stderr, "\r%s %5.1f%%  moves %lld  energy %.10g   ", p.stage.c_str(), 100.0 * p.fraction, p.moves,
+                   p.energy);
+      return true;
+    };
+  }
+  const auto loaded = hqd::load_mesh(mesh_path);
+  const auto loops = hqd::read_loops_file(a.get("loops"));
+  const auto r = hqd::foliate(loaded.mesh, loaded.report, loops, o);
+  if (!quiet) std::fprintf(stderr, "\n");
+  const auto report = hqd::cli::foliate_report_json(loaded.mesh, loaded.report, r, method);
+  if (a.has("report")) write_json(report, a.get("report"));
+  if (a.has("foliation-out")) write_json(hqd::cli::foliation_values_json(r), a.get("foliation-out"));
+  const auto& s = r.singularities;
+  std::cout << "genus " << loaded.report.genus << ", " << loaded.report.vertices << " vertices, " << r.loops.size()
+            << " loops, " << method << ": energy " << r.diffusion.energy << ", " << r.diffusion.moves << " moves, "
+            << (r.diffusion.converged ? "converged" : "NOT converged") << ", " << s.zeros.size() << " zeros, "
+            << s.poles.size() << " poles, index sum " << s.index_sum << ", " << r.seconds_total << " s\n";
+  for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  const std::string cmd = argv[1];
+  try {
+    if (cmd == "info") return cmd_info(argc, argv);
+    if (cmd == "generate") return cmd_generate(argc, argv);
+    if (cmd == "loops") return cmd_loops(argc, argv);
+    if (cmd == "foliate") return cmd_foliate(argc, argv);
+    if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+      std::cout << kUsage;
+      return 0;
+    }
+    std::cerr << "error: unknown command '" << cmd << "'\n" << kUsage;
+    return 2;
+  } catch (const hqd::InvalidInput& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const hqd::TopologyError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const hqd::Cancelled& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "error: internal: " << e.what() << "\n";
+    return 1;
+  }
+}

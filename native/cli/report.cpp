@@ -1,0 +1,68 @@
+#include "report.h"
+
+namespace hqd::cli {
+
+nlohmann::json mesh_report_json(const MeshReport& r) {
+  return {{"vertices", r.vertices},
+          {"faces", r.faces},
+          {"edges", r.edges},
+          {"genus", r.genus},
+          {"components", r.components},
+          {"boundary_loops", r.boundary_loops},
+          {"boundary_edges", r.boundary_edges},
+          {"non_manifold_edges", r.non_manifold_edges},
+          {"non_manifold_vertices", r.non_manifold_vertices},
+          {"inconsistent_edges", r.inconsistent_edges},
+          {"degenerate_faces", r.degenerate_faces},
+          {"unreferenced_vertices", r.unreferenced_vertices},
+          {"non_delaunay_edges", r.non_delaunay_edges},
+          {"polygons_triangulated", r.polygons_triangulated}};
+}
+
+static nlohmann::json singularities_json(const TriMesh& mesh, const Connectivity& c,
+                                         const std::vector<Singularity>& list) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& s : list) {
+    const auto p = singularity_position(mesh, c, s);
+    out.push_back({{"element", s.is_face ? "face" : "vertex"}, {"id", s.id}, {"index", s.index}, {"position", p}});
+  }
+  return out;
+}
+
+nlohmann::json foliate_report_json(const TriMesh& mesh, const MeshReport& report, const FoliateResult& r,
+                                   const std::string& diffusion) {
+  nlohmann::json loops = nlohmann::json::array();
+  for (const auto& L : r.loops)
+    loops.push_back({{"length", L.vertices.size()}, {"weight", L.weight}, {"side", L.side == Side::Left ? "left" : "right"}});
+  const auto& d = r.diffusion;
+  nlohmann::json fol = {{"energy", d.energy},
+                        {"moves", d.moves},
+                        {"converged", d.converged},
+                        {"max_gradient", d.max_gradient},
+                        {"index_sum", r.singularities.index_sum},
+                        {"invalid_faces", r.singularities.invalid_faces},
+                        {"zeros", singularities_json(mesh, r.conn, r.singularities.zeros)},
+                        {"poles", singularities_json(mesh, r.conn, r.singularities.poles)},
+                        {"clamped_edges", r.clamped_edges}};
+  nlohmann::json stages = nlohmann::json::array();
+  for (const auto& s : d.stages) stages.push_back({{"moves", s.moves}, {"seconds", s.seconds}, {"energy", s.energy}});
+  fol["stages"] = stages;
+  return {{"mesh", {{"vertices", report.vertices}, {"faces", report.faces}, {"genus", report.genus}}},
+          {"diffusion", diffusion},
+          {"loops", loops},
+          {"foliation", fol},
+          {"timings_s",
+           {{"stage1", d.stages[0].seconds},
+            {"stage2", d.stages[1].seconds},
+            {"stage3", d.stages[2].seconds},
+            {"total", r.seconds_total}}},
+          {"warnings", r.warnings}};
+}
+
+nlohmann::json foliation_values_json(const FoliateResult& r) {
+  nlohmann::json edges = nlohmann::json::array();
+  for (const auto& e : r.conn.edge_vertices) edges.push_back({e[0], e[1]});
+  return {{"edges", edges}, {"values", r.diffusion.values}};
+}
+
+}  // namespace hqd::cli

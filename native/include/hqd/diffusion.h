@@ -1,0 +1,72 @@
+// hqd/diffusion.h -- from a closed foliation to a harmonic one by Whitehead moves.
+//
+// Zhao, Wang & Wang, Sec. 4.2-4.5, Algorithms 1 and 2; ALGORITHM.md Sec. 4.
+//
+// In:  connectivity, positive edge weights alpha (#E), a valid foliation F(0) (#E), typically
+//      the closed one of loops.h.
+// Out: a Whitehead-equivalent foliation of (locally) minimal Dirichlet energy sum alpha F^2.
+//      `ThreeStep` (the paper's method) avoids the extra poles that the `Gtp` baseline
+//      (Gortler-Thurston-Palmer) can get stuck with.
+//
+// Convergence: the diffusion stops when no vertex has an optimal move whose unclipped step
+// -G/W exceeds `tolerance` times the largest loop weight (-G is the energy gradient along the
+// move, W the vertex's weight sum).  This is a relative residual of the coclosedness condition
+// (the paper's Eq. 1).  After `max_moves` moves it stops with converged = false; the foliation
+// returned is valid either way (moves never break a triangle inequality).
+#pragma once
+
+#include "hqd/mesh.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace hqd {
+
+enum class DiffusionMethod {
+  ThreeStep,  ///< the paper's Algorithm 2: constrained step, foliation graph, free step
+  Gtp,        ///< the baseline: a max-heap of gradients, every move allowed
+};
+
+/// Reported to the progress callback; return false from it to cancel (throws Cancelled).
+struct Progress {
+  std::string stage;      ///< "stage1", "stage2", "stage3" (or "gtp")
+  double fraction = 0.0;  ///< rough completion of the stage in [0, 1]
+  long long moves = 0;    ///< moves so far, all stages
+  double energy = 0.0;    ///< current Dirichlet energy
+};
+using ProgressCallback = std::function<bool(const Progress&)>;
+
+struct DiffusionOptions {
+  DiffusionMethod method = DiffusionMethod::ThreeStep;
+  double tolerance = 1e-9;          ///< relative step tolerance (see above)
+  double tight_tolerance = 1e-10;   ///< tight-corner / zero test, relative to the largest weight
+  long long max_moves = 0;          ///< 0: 20000 moves per vertex
+  long long progress_every = 1 << 16;  ///< moves between progress calls
+  bool keep_stage_values = false;   ///< keep F after stages 1 and 2 (tests, figures)
+  ProgressCallback progress;        ///< optional
+};
+
+struct StageStats {
+  long long moves = 0;
+  double seconds = 0.0;
+  double energy = 0.0;  ///< at the end of the stage
+};
+
+struct DiffusionResult {
+  std::vector<double> values;       ///< #E final foliation
+  double energy = 0.0;
+  long long moves = 0;
+  bool converged = false;
+  double max_gradient = 0.0;        ///< largest relative step left, as in the stopping rule
+  StageStats stages[3];             ///< ThreeStep: stages 1-3; Gtp: stage 3 only
+  std::vector<char> foliation_graph_vertices;  ///< ThreeStep: #V, 1 if unvisited after stage 1
+  std::vector<double> after_stage1, after_stage2;  ///< if keep_stage_values
+};
+
+/// \pre F0 valid on every face, alpha > 0, weight_max > 0.
+/// \throw Cancelled if the progress callback returns false.
+DiffusionResult diffuse(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F0,
+                        double weight_max, const DiffusionOptions& opts = {});
+
+}  // namespace hqd

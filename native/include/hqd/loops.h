@@ -1,0 +1,63 @@
+// hqd/loops.h -- input loops: validation and the initial closed foliation.
+//
+// Zhao, Wang & Wang, "Global Conformal Parameterization via an Implementation of Holomorphic
+// Quadratic Differentials", Sec. 4.2 and 5.6; ALGORITHM.md Sec. 2.
+//
+// In:  edge loops (closed vertex cycles, consecutive vertices joined by mesh edges) with weights.
+// Out: an admissible set checked against the paper's conditions, and the initial closed
+//      foliation F(0): the loop's weight on the "rungs" of a one-triangle strip beside each
+//      loop, 0 elsewhere, so every face is (w, w, 0) or (0, 0, 0).
+#pragma once
+
+#include "hqd/mesh.h"
+
+#include <string>
+#include <vector>
+
+namespace hqd {
+
+/// One user loop: vertex indices in order (the last joined to the first, not repeated).
+struct Loop {
+  std::vector<int> vertices;
+  double weight = 1.0;
+};
+
+enum class Side {
+  Left,   ///< strip on the faces left of the loop's direction (counter-clockwise orientation)
+  Right,  ///< strip on the other side (used when the left strip is not a simple cycle of faces)
+};
+
+/// A loop after validation, with its strip.
+struct PreparedLoop {
+  std::vector<int> vertices;     ///< as given
+  std::vector<int> edges;        ///< edges[i] joins vertices[i] and vertices[i+1]
+  double weight = 1.0;
+  Side side = Side::Left;
+  std::vector<int> strip_faces;  ///< the triangle loop, in order
+  std::vector<int> rungs;        ///< edges shared by consecutive strip faces; they carry `weight`
+};
+
+struct InitialFoliation {
+  std::vector<double> values;          ///< #E foliation value per edge
+  std::vector<PreparedLoop> loops;
+};
+
+/// Parses the loops file format `{"loops": [{"vertices": [...], "weight": 1.0}, ...]}`.
+/// \throw InvalidInput naming what is malformed.
+std::vector<Loop> parse_loops_json(const std::string& text);
+std::vector<Loop> read_loops_file(const std::string& path);
+
+/// Checks the loops against the paper's admissible curve systems (Sec. 5.6): each loop closed,
+/// simple and joined by edges, weight > 0, loops pairwise disjoint, none contractible, no two
+/// homotopic, at most 3g - 3 of them (exactly 1 at genus 1).  Contractible and homotopic loops are
+/// found by cutting the mesh along all loops: a disk piece means a contractible loop, an annulus
+/// between two different loops means they are homotopic.
+/// \throw InvalidInput (malformed loop) or TopologyError (inadmissible set), naming the loop(s).
+void validate_loops(const Connectivity& conn, int genus, const std::vector<Loop>& loops);
+
+/// validate_loops, then the strips and F(0).  Each loop's strip is tried on its left, then on
+/// its right side.  \throw TopologyError if neither side gives a simple strip disjoint from the
+/// other loops' strips.
+InitialFoliation initial_foliation(const Connectivity& conn, int genus, const std::vector<Loop>& loops);
+
+}  // namespace hqd

@@ -1,0 +1,251 @@
+#include "hqd/diffusion.h"
+
+#include "hqd/errors.h"
+#include "hqd/foliation.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace hqd {
+namespace {
+
+// Indexed binary max-heap over vertices with updatable keys.
+class VertexHeap {
+ public:
+  explicit VertexHeap(int n) : heap_(n), pos_(n), key_(n, 0.0) {
+    for (int i = 0; i < n; ++i) heap_[i] = pos_[i] = i;
+  }
+  int top() const { return heap_[0]; }
+  double top_key() const { return key_[heap_[0]]; }
+  double key(int v) const { return key_[v]; }
+  void update(int v, double k) {
+    const double old = key_[v];
+    key_[v] = k;
+    if (k > old) up(pos_[v]);
+    else down(pos_[v]);
+  }
+
+ private:
+  void swap_at(int i, int j) {
+    std::swap(heap_[i], heap_[j]);
+    pos_[heap_[i]] = i;
+    pos_[heap_[j]] = j;
+  }
+  void up(int i) {
+    while (i > 0) {
+      const int p = (i - 1) / 2;
+      if (key_[heap_[p]] >= key_[heap_[i]]) break;
+      swap_at(i, p);
+      i = p;
+    }
+  }
+  void down(int i) {
+    const int n = static_cast<int>(heap_.size());
+    for (;;) {
+      int l = 2 * i + 1, r = l + 1, m = i;
+      if (l < n && key_[heap_[l]] > key_[heap_[m]]) m = l;
+      if (r < n && key_[heap_[r]] > key_[heap_[m]]) m = r;
+      if (m == i) break;
+      swap_at(i, m);
+      i = m;
+    }
+  }
+  std::vector<int> heap_, pos_;
+  std::vector<double> key_;
+};
+
+using Clock = std::chrono::steady_clock;
+
+class Diffuser {
+ public:
+  Diffuser(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F, double wmax,
+           const DiffusionOptions& o)
+      : c_(c), alpha_(alpha), F_(std::move(F)), o_(o), heap_(c.n_vertices) {
+    tau_ = o.tight_tolerance * wmax;
+    threshold_ = o.tolerance * wmax;
+    max_moves_ = o.max_moves > 0 ? o.max_moves : 20000LL * c.n_vertices;
+    energy_ = dirichlet_energy(alpha_, F_);
+    visited_.assign(c.n_vertices, 0);
+    marked_.assign(c.n_vertices, 0);
+    before_.reserve(64);
+    saved_.reserve(64);
+  }
+
+  DiffusionResult run() {
+    DiffusionResult r;
+    if (o_.method == DiffusionMethod::ThreeStep) {
+      stage_ = 1;
+      timed(r.stages[0], [&] { stage1(); });
+      r.foliation_graph_vertices.resize(c_.n_vertices);
+      for (int v = 0; v < c_.n_vertices; ++v) r.foliation_graph_vertices[v] = visited_[v] ? 0 : 1;
+      if (o_.keep_stage_values) r.after_stage1 = F_;
+      stage_ = 2;
+      timed(r.stages[1], [&] { stage2(); });
+      if (o_.keep_stage_values) r.after_stage2 = F_;
+    }
+    stage_ = 3;
+    timed(r.stages[2], [&] { stage3(); });
+    r.energy = energy_ = dirichlet_energy(alpha_, F_);
+    r.moves = moves_;
+    double worst = 0.0;
+    for (int v = 0; v < c_.n_vertices; ++v) worst = std::max(worst, step_key(v));
+    r.max_gradient = worst / (threshold_ / o_.tolerance);
+    r.converged = !capped_ && worst <= threshold_;
+    r.values = std::move(F_);
+    return r;
+  }
+
+ private:
+  template <class Fn>
+  void timed(StageStats& s, Fn fn) {
+    const auto t0 = Clock::now();
+    const long long m0 = moves_;
+    fn();
+    energy_ = dirichlet_energy(alpha_, F_);
+    s.moves = moves_ - m0;
+    s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    s.energy = energy_;
+  }
+
+  // Unclipped relative step of the optimal move at v, the heap key.
+  double step_key(int v) const {
+    const WhiteheadMove m = optimal_move(c_, alpha_, F_, v, tau_);
+    return m.descent ? m.gradient / m.weight_sum : 0.0;
+  }
+
+  void apply(int v, const WhiteheadMove& m) {
+    apply_move(c_, F_, v, m);
+    energy_ += m.delta * (m.delta * m.weight_sum - 2.0 * m.gradient);
+    ++moves_;
+    if (moves_ >= max_moves_) capped_ = true;
+    if (o_.progress && moves_ % o_.progress_every == 0) report();
+  }
+
+  void report() {
+    Progress p;
+    p.stage = o_.method == DiffusionMethod::Gtp ? "gtp" : "stage" + std::to_string(stage_);
+    p.moves = moves_;
+    p.energy = energy_;
+    if (stage_ < 3) {
+      int done = 0;
+      for (char x : visited_) done += x;
+      p.fraction = static_cast<double>(done) / c_.n_vertices;
+    } else {
+      // Log-scale progress of the largest step towards the threshold.
+      const double top = std::max(heap_.top_key(), threshold_);
+      if (initial_top_ <= threshold_) p.fraction = 1.0;
+      else p.fraction = std::clamp(std::log(initial_top_ / top) / std::log(initial_top_ / threshold_), 0.0, 1.0);
+    }
+    if (!o_.progress(p)) throw Cancelled("cancelled during " + p.stage);
+  }
+
+  // Stage 1 (Algorithm 1): every vertex may move, but a critical move is undone and its vertex
+  // marked non-movable until a neighbour moves.  Ends when no unvisited, unmarked vertex can move.
+  void stage1() {
+    long long active = 0;  // unvisited, unmarked, above threshold
+    auto is_active = [&](int v) { return !visited_[v] && !marked_[v] && heap_.key(v) > threshold_; };
+    auto rekey = [&](int v, double k) {
+      active -= is_active(v);
+      heap_.update(v, marked_[v] ? 0.0 : k);
+      active += is_active(v);
+    };
+    for (int v = 0; v < c_.n_vertices; ++v) rekey(v, step_key(v));
+    while (active > 0 && !capped_) {
+      const int v = heap_.top();
+      const WhiteheadMove m = optimal_move(c_, alpha_, F_, v, tau_);
+      if (!m.descent) {
+        rekey(v, 0.0);
+        continue;
+      }
+      const int b = c_.star_begin[v], n = c_.valence(v);
+      before_.resize(n);
+      saved_.resize(n);
+      for (int k = 0; k < n; ++k) {
+        before_[k] = vertex_index(c_, F_, c_.star_nbr[b + k], tau_);
+        saved_[k] = F_[c_.star_spoke[b + k]];
+      }
+      apply_move(c_, F_, v, m);
+      bool critical = false;
+      for (int k = 0; k < n && !critical; ++k)
+        critical = before_[k] > 0 && vertex_index(c_, F_, c_.star_nbr[b + k], tau_) == 0;
+      if (critical) {
+        for (int k = 0; k < n; ++k) F_[c_.star_spoke[b + k]] = saved_[k];  // exact undo
+        active -= is_active(v);
+        marked_[v] = 1;
+        heap_.update(v, 0.0);
+        continue;
+      }
+      // Keep the bookkeeping of apply() (the move itself is already in F_).
+      energy_ += m.delta * (m.delta * m.weight_sum - 2.0 * m.gradient);
+      ++moves_;
+      if (moves_ >= max_moves_) capped_ = true;
+      if (o_.progress && moves_ % o_.progress_every == 0) report();
+      active -= is_active(v);
+      visited_[v] = 1;
+      rekey(v, step_key(v));
+      for (int k = 0; k < n; ++k) {
+        const int u = c_.star_nbr[b + k];
+        active -= is_active(u);
+        marked_[u] = 0;
+        active += is_active(u);
+        rekey(u, step_key(u));
+      }
+    }
+  }
+
+  // Stage 2: moves inside the foliation graph (the vertices still unvisited), critical allowed.
+  void stage2() {
+    for (int v = 0; v < c_.n_vertices; ++v) heap_.update(v, visited_[v] ? 0.0 : step_key(v));
+    while (!capped_ && heap_.top_key() > threshold_) {
+      const int v = heap_.top();
+      const WhiteheadMove m = optimal_move(c_, alpha_, F_, v, tau_);
+      apply(v, m);
+      visited_[v] = 1;
+      heap_.update(v, 0.0);
+      for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) {
+        const int u = c_.star_nbr[k];
+        if (!visited_[u]) heap_.update(u, step_key(u));
+      }
+    }
+  }
+
+  // Stage 3 (and the whole GTP baseline): free diffusion until every step is below threshold.
+  void stage3() {
+    for (int v = 0; v < c_.n_vertices; ++v) heap_.update(v, step_key(v));
+    initial_top_ = heap_.top_key();
+    while (!capped_ && heap_.top_key() > threshold_) {
+      const int v = heap_.top();
+      const WhiteheadMove m = optimal_move(c_, alpha_, F_, v, tau_);
+      apply(v, m);
+      visited_[v] = 1;
+      heap_.update(v, step_key(v));
+      for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) heap_.update(c_.star_nbr[k], step_key(c_.star_nbr[k]));
+    }
+  }
+
+  const Connectivity& c_;
+  const std::vector<double>& alpha_;
+  std::vector<double> F_;
+  const DiffusionOptions& o_;
+  VertexHeap heap_;
+  double tau_ = 0.0, threshold_ = 0.0, energy_ = 0.0, initial_top_ = 0.0;
+  long long moves_ = 0, max_moves_ = 0;
+  bool capped_ = false;
+  int stage_ = 3;
+  std::vector<char> visited_, marked_;
+  std::vector<int> before_;
+  std::vector<double> saved_;
+};
+
+}  // namespace
+
+DiffusionResult diffuse(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F0,
+                        double weight_max, const DiffusionOptions& opts) {
+  if (!(weight_max > 0.0)) throw InvalidInput("the largest loop weight must be positive");
+  if (F0.size() != static_cast<size_t>(c.n_edges) || alpha.size() != static_cast<size_t>(c.n_edges))
+    throw InvalidInput("foliation and weights must have one value per edge");
+  Diffuser d(c, alpha, std::move(F0), weight_max, opts);
+  return d.run();
+}
+
+}  // namespace hqd

@@ -1,0 +1,243 @@
+#include "hqd/loops.h"
+
+#include "hqd/errors.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+namespace hqd {
+namespace {
+
+std::string loop_name(size_t i) { return "loop " + std::to_string(i); }
+
+struct DisjointSets {
+  std::vector<int> parent;
+  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(int a, int b) { parent[find(a)] = find(b); }
+};
+
+// Star position at v of the spoke towards w, or -1.
+int star_position(const Connectivity& c, int v, int w) {
+  for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k)
+    if (c.star_nbr[k] == w) return k - c.star_begin[v];
+  return -1;
+}
+
+// Star faces at v strictly left of the path prev -> v -> next: positions p .. m-1 (cyclic),
+// where p is the spoke towards next and m the spoke towards prev (the star is counter-clockwise).
+struct Fan {
+  std::vector<int> faces;  // positions p .. m-1 as face indices
+  std::vector<int> rungs;  // spokes p+1 .. m-1
+};
+Fan left_fan(const Connectivity& c, int prev, int v, int next) {
+  const int n = c.valence(v), b = c.star_begin[v];
+  const int p = star_position(c, v, next), m = star_position(c, v, prev);
+  Fan fan;
+  for (int k = p;; k = (k + 1) % n) {
+    fan.faces.push_back(c.star_face[b + k]);
+    const int k1 = (k + 1) % n;
+    if (k1 == m) break;
+    fan.rungs.push_back(c.star_spoke[b + k1]);
+  }
+  return fan;
+}
+
+}  // namespace
+
+std::vector<Loop> parse_loops_json(const std::string& text) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    std::string what = e.what();
+    throw InvalidInput("loops file is not valid JSON: " + what.substr(what.find(']') + 2));
+  }
+  if (!j.is_object() || !j.contains("loops") || !j["loops"].is_array())
+    throw InvalidInput("loops file must be an object with a \"loops\" array");
+  std::vector<Loop> loops;
+  for (size_t i = 0; i < j["loops"].size(); ++i) {
+    const auto& item = j["loops"][i];
+    if (!item.is_object() || !item.contains("vertices") || !item["vertices"].is_array())
+      throw InvalidInput(loop_name(i) + ": expected an object with a \"vertices\" array");
+    Loop loop;
+    for (const auto& v : item["vertices"]) {
+      if (!v.is_number_integer() || v.get<long long>() < 0 || v.get<long long>() > 2147483647LL)
+        throw InvalidInput(loop_name(i) + ": vertex indices must be non-negative integers");
+      loop.vertices.push_back(v.get<int>());
+    }
+    if (item.contains("weight")) {
+      if (!item["weight"].is_number()) throw InvalidInput(loop_name(i) + ": \"weight\" must be a number");
+      loop.weight = item["weight"].get<double>();
+    }
+    loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+std::vector<Loop> read_loops_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InvalidInput("cannot open loops file '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_loops_json(ss.str());
+}
+
+void validate_loops(const Connectivity& c, int genus, const std::vector<Loop>& loops) {
+  const int n_loops = static_cast<int>(loops.size());
+  if (n_loops == 0) throw InvalidInput("no loops given; at least one loop is required");
+  if (genus == 1 && n_loops != 1)
+    throw TopologyError("a genus-1 mesh takes exactly 1 loop, got " + std::to_string(n_loops));
+  if (genus >= 2 && n_loops > 3 * genus - 3)
+    throw TopologyError("too many loops: " + std::to_string(n_loops) + " given, at most 3g - 3 = " +
+                        std::to_string(3 * genus - 3) + " for genus " + std::to_string(genus));
+
+  std::vector<int> owner(c.n_vertices, -1);
+  std::vector<int> edge_loop(c.n_edges, -1);
+  for (int i = 0; i < n_loops; ++i) {
+    const auto& L = loops[i];
+    if (!std::isfinite(L.weight) || L.weight <= 0.0)
+      throw InvalidInput(loop_name(i) + ": weight must be positive (got " + std::to_string(L.weight) + ")");
+    const int n = static_cast<int>(L.vertices.size());
+    if (n < 3) throw InvalidInput(loop_name(i) + ": a closed loop needs at least 3 vertices, got " + std::to_string(n));
+    for (int v : L.vertices)
+      if (v < 0 || v >= c.n_vertices)
+        throw InvalidInput(loop_name(i) + ": vertex " + std::to_string(v) + " is out of range (mesh has " +
+                           std::to_string(c.n_vertices) + " vertices)");
+    for (int k = 0; k < n; ++k) {
+      const int v = L.vertices[k];
+      if (owner[v] == i) throw InvalidInput(loop_name(i) + " is not simple: it visits vertex " + std::to_string(v) + " twice");
+      if (owner[v] >= 0)
+        throw TopologyError("loops " + std::to_string(owner[v]) + " and " + std::to_string(i) + " are not disjoint: both use vertex " + std::to_string(v));
+      owner[v] = i;
+    }
+    for (int k = 0; k < n; ++k) {
+      const int a = L.vertices[k], b = L.vertices[(k + 1) % n];
+      const int e = c.edge_between(a, b);
+      if (e < 0)
+        throw InvalidInput(loop_name(i) + ": vertices " + std::to_string(a) + " and " + std::to_string(b) +
+                           " are not joined by a mesh edge");
+      edge_loop[e] = i;
+    }
+  }
+
+  // Cut along all loops: faces joined across non-loop edges.
+  DisjointSets pieces(c.n_faces);
+  for (int e = 0; e < c.n_edges; ++e)
+    if (edge_loop[e] < 0) pieces.unite(c.edge_faces[e][0], c.edge_faces[e][1]);
+  std::unordered_map<int, long long> V, E, F;  // per piece root
+  std::unordered_map<int, std::vector<std::pair<int, int>>> sides;  // root -> (loop, side)
+  for (int f = 0; f < c.n_faces; ++f) F[pieces.find(f)]++;
+  for (int e = 0; e < c.n_edges; ++e) {
+    E[pieces.find(c.edge_faces[e][0])]++;
+    if (edge_loop[e] >= 0) E[pieces.find(c.edge_faces[e][1])]++;
+  }
+  for (int v = 0; v < c.n_vertices; ++v)
+    if (owner[v] < 0) V[pieces.find(c.star_face[c.star_begin[v]])]++;
+  for (int i = 0; i < n_loops; ++i) {
+    const auto& vs = loops[i].vertices;
+    const int n = static_cast<int>(vs.size());
+    int left_root = -1, right_root = -1;
+    for (int k = 0; k < n; ++k) {
+      const int prev = vs[(k + n - 1) % n], v = vs[k], next = vs[(k + 1) % n];
+      const int b = c.star_begin[v];
+      const int lf = pieces.find(c.star_face[b + star_position(c, v, next)]);
+      const int rf = pieces.find(c.star_face[b + star_position(c, v, prev)]);
+      V[lf]++;
+      V[rf]++;
+      left_root = lf;
+      right_root = rf;
+    }
+    sides[left_root].push_back({i, 0});
+    sides[right_root].push_back({i, 1});
+  }
+  for (const auto& [root, nf] : F) {
+    const long long chi = V[root] - E[root] + nf;
+    const auto& b = sides[root];
+    const long long boundaries = static_cast<long long>(b.size());
+    const long long h = (2 - chi - boundaries) / 2;
+    if (h != 0) continue;
+    if (boundaries == 1)
+      throw TopologyError(loop_name(b[0].first) + " is contractible: it bounds a disk");
+    if (boundaries == 2 && b[0].first != b[1].first)
+      throw TopologyError("loops " + std::to_string(std::min(b[0].first, b[1].first)) + " and " +
+                          std::to_string(std::max(b[0].first, b[1].first)) + " are homotopic: they bound an annulus");
+    if (boundaries == 2 && genus != 1)
+      throw TopologyError(loop_name(b[0].first) + " bounds an annulus with itself");  // impossible for g >= 2
+  }
+}
+
+InitialFoliation initial_foliation(const Connectivity& c, int genus, const std::vector<Loop>& loops) {
+  validate_loops(c, genus, loops);
+  InitialFoliation out;
+  out.values.assign(c.n_edges, 0.0);
+  std::vector<char> face_used(c.n_faces, 0);
+  std::vector<char> is_loop_edge(c.n_edges, 0);
+  for (const auto& L : loops) {
+    const int n = static_cast<int>(L.vertices.size());
+    for (int k = 0; k < n; ++k) is_loop_edge[c.edge_between(L.vertices[k], L.vertices[(k + 1) % n])] = 1;
+  }
+
+  for (size_t i = 0; i < loops.size(); ++i) {
+    const auto& L = loops[i];
+    const int n = static_cast<int>(L.vertices.size());
+    bool done = false;
+    for (Side side : {Side::Left, Side::Right}) {
+      std::vector<int> vs = L.vertices;
+      if (side == Side::Right) std::reverse(vs.begin(), vs.end());
+      PreparedLoop P;
+      P.vertices = L.vertices;
+      P.weight = L.weight;
+      P.side = side;
+      for (int k = 0; k < n; ++k) P.edges.push_back(c.edge_between(L.vertices[k], L.vertices[(k + 1) % n]));
+      for (int k = n - 1; k >= 0; --k) {
+        Fan fan = left_fan(c, vs[(k + n - 1) % n], vs[k], vs[(k + 1) % n]);
+        P.strip_faces.insert(P.strip_faces.end(), fan.faces.begin(), fan.faces.end() - 1);
+        P.rungs.insert(P.rungs.end(), fan.rungs.begin(), fan.rungs.end());
+      }
+      // A simple strip: distinct faces not used by another loop, rungs distinct and off every loop.
+      bool ok = true;
+      std::vector<int> faces = P.strip_faces, rungs = P.rungs;
+      std::sort(faces.begin(), faces.end());
+      std::sort(rungs.begin(), rungs.end());
+      ok = std::adjacent_find(faces.begin(), faces.end()) == faces.end() &&
+           std::adjacent_find(rungs.begin(), rungs.end()) == rungs.end();
+      for (int f : faces) ok = ok && !face_used[f];
+      for (int e : rungs) ok = ok && !is_loop_edge[e] && out.values[e] == 0.0;
+      if (ok) {
+        // Every strip face must be (w, w, 0): two of its edges rungs, the third not.
+        std::vector<char> rung(c.n_edges, 0);
+        for (int e : rungs) rung[e] = 1;
+        for (int f : faces) {
+          int count = 0;
+          for (int e : c.face_edges[f]) count += rung[e];
+          ok = ok && count == 2;
+        }
+        // ... and no face outside the strip may touch a rung.
+        for (int e : rungs)
+          for (int f : c.edge_faces[e]) ok = ok && std::binary_search(faces.begin(), faces.end(), f);
+      }
+      if (!ok) continue;
+      for (int f : faces) face_used[f] = 1;
+      for (int e : rungs) out.values[e] = L.weight;
+      out.loops.push_back(std::move(P));
+      done = true;
+      break;
+    }
+    if (!done)
+      throw TopologyError(loop_name(i) + ": no simple triangle strip on either side (the loop comes back within one "
+                          "triangle of itself or of another loop); move it one ring away");
+  }
+  return out;
+}
+
+}  // namespace hqd

@@ -1,0 +1,56 @@
+#include "hqd/pipeline.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace hqd {
+
+FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
+                      const FoliateOptions& opts) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FoliateResult r;
+  r.conn = build_connectivity(mesh);
+  InitialFoliation init = initial_foliation(r.conn, report.genus, loops);
+
+  r.alpha = cotan_weights(mesh, r.conn);
+  double mean_abs = 0.0;
+  for (double a : r.alpha) mean_abs += std::abs(a);
+  mean_abs /= std::max<size_t>(1, r.alpha.size());
+  const double floor = opts.min_weight_ratio * mean_abs;
+  for (double& a : r.alpha)
+    if (!(a > 0.0)) {  // the energy is convex only with positive weights (ALGORITHM.md Sec. 1)
+      ++r.clamped_edges;
+      a = floor;
+    }
+  if (r.clamped_edges > 0)
+    r.warnings.push_back(std::to_string(r.clamped_edges) + " edges with non-positive cotangent weight were clamped to " +
+                         std::to_string(floor) + " (the mesh is not Delaunay)");
+
+  double wmax = 0.0;
+  for (const auto& L : init.loops) wmax = std::max(wmax, L.weight);
+  r.tau = opts.diffusion.tight_tolerance * wmax;
+  r.loops = init.loops;
+  r.initial = init.values;
+  r.diffusion = diffuse(r.conn, r.alpha, std::move(init.values), wmax, opts.diffusion);
+  r.singularities = classify(r.conn, r.diffusion.values, r.tau);
+  if (!r.diffusion.converged)
+    r.warnings.push_back("diffusion stopped at the move cap before converging (largest relative step " +
+                         std::to_string(r.diffusion.max_gradient) + ")");
+  if (!r.singularities.poles.empty())
+    r.warnings.push_back(std::to_string(r.singularities.poles.size()) + " poles remain: the foliation is not harmonic");
+  r.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+std::array<double, 3> singularity_position(const TriMesh& mesh, const Connectivity& c, const Singularity& s) {
+  OpenMesh::Vec3d p(0, 0, 0);
+  if (s.is_face) {
+    for (int v : c.face_vertices[s.id]) p += mesh.point(OpenMesh::VertexHandle(v));
+    p /= 3.0;
+  } else {
+    p = mesh.point(OpenMesh::VertexHandle(s.id));
+  }
+  return {p[0], p[1], p[2]};
+}
+
+}  // namespace hqd

@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+
+# Shared meshes live beside the project (../shared/meshes); tests that need them skip cleanly
+# when the folder is absent.
+get_filename_component(HQD_SHARED_MESHES "${CMAKE_SOURCE_DIR}/../shared/meshes" ABSOLUTE)
+
+add_library(hqd_test_support STATIC cpp/support.cpp)
+target_link_libraries(hqd_test_support PUBLIC hqd GTest::gtest)
+target_compile_definitions(hqd_test_support PUBLIC HQD_SHARED_MESHES="${HQD_SHARED_MESHES}")
+
+foreach(name mesh_io loops foliation diffusion configurations)
+  add_executable(test_${name} cpp/test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE hqd_test_support GTest::gtest_main)
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1800)
+endforeach()
+
+add_test(NAME cli_bad_inputs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:hqd_cli> ${HQD_SHARED_MESHES})
+add_test(NAME cli_demo
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo.sh $<TARGET_FILE:hqd_cli>)

@@ -1,0 +1,34 @@
+// Helpers shared by the C++ tests: meshes built in code, shared-mesh lookup, loop sets.
+#pragma once
+
+#include "hqd/loop_search.h"
+#include "hqd/mesh_io.h"
+#include "hqd/pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace hqd::test {
+
+/// Path of a file in ../shared/meshes, or nullopt if the folder or file is absent.
+std::optional<std::string> shared_mesh(const std::string& name);
+
+/// Loaded mesh with its report; asserts it is parameterizable.
+LoadedMesh load_tri_mesh(const TriMesh& mesh);
+
+/// The meridian loop i = i0 of make_torus(nu, nv): vertices i0*nv + j, j = 0..nv-1.
+Loop torus_meridian(int nu, int nv, int i0, double weight = 1.0);
+
+/// A random valid foliation: distances between random points in R^3 (a metric, so every
+/// triangle inequality holds; many faces are zero faces).
+std::vector<double> random_metric_foliation(const Connectivity& c, std::mt19937& rng);
+
+/// Admissible loop sets found by candidate_loops + greedy_admissible with shuffled orders.
+std::vector<std::vector<Loop>> loop_configurations(const TriMesh& mesh, const Connectivity& c, int genus,
+                                                   int how_many, unsigned seed);
+
+}  // namespace hqd::test

@@ -1,0 +1,128 @@
+// Loop validation (each failure names its loop) and the initial closed foliation.
+#include "support.h"
+
+#include "hqd/errors.h"
+#include "hqd/generate.h"
+
+using namespace hqd;
+
+namespace {
+
+template <class Fn>
+std::string error_of(Fn fn) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+struct Torus {
+  int nu = 16, nv = 8;
+  TriMesh mesh = make_torus(16, 8);
+  Connectivity c = build_connectivity(mesh);
+};
+
+}  // namespace
+
+TEST(Loops, MeridianGivesClosedInitialFoliation) {
+  Torus t;
+  const auto init = initial_foliation(t.c, 1, {test::torus_meridian(t.nu, t.nv, 3, 2.5)});
+  ASSERT_EQ(init.loops.size(), 1u);
+  const double tau = 1e-10 * 2.5;
+  int strip = 0;
+  for (int f = 0; f < t.c.n_faces; ++f) {
+    std::vector<double> v;
+    for (int e : t.c.face_edges[f]) v.push_back(init.values[e]);
+    std::sort(v.begin(), v.end());
+    const bool zero = v[2] == 0.0;
+    const bool www0 = v[0] == 0.0 && v[1] == 2.5 && v[2] == 2.5;
+    EXPECT_TRUE(zero || www0) << "face " << f;
+    strip += www0;
+    EXPECT_TRUE(face_valid(t.c, init.values, f, tau));
+  }
+  EXPECT_EQ(strip, static_cast<int>(init.loops[0].strip_faces.size()));
+  EXPECT_EQ(strip, 2 * t.nv);  // one ring of the grid
+  const auto cls = classify(t.c, init.values, tau);
+  EXPECT_EQ(cls.index_sum, 0);
+  for (int v = 0; v < t.c.n_vertices; ++v) EXPECT_GT(vertex_index(t.c, init.values, v, tau), 0) << "vertex " << v;
+  // Class test on F(0): crossing the loop once costs exactly its weight.
+  EXPECT_DOUBLE_EQ(odd_path_measure(t.c, init.values, init.loops[0].rungs), 2.5);
+}
+
+TEST(Loops, EachMalformedLoopIsNamed) {
+  Torus t;
+  auto L = test::torus_meridian(t.nu, t.nv, 0);
+  EXPECT_NE(error_of([&] { validate_loops(t.c, 1, {}); }).find("no loops"), std::string::npos);
+  EXPECT_NE(error_of([&] { validate_loops(t.c, 1, {L, test::torus_meridian(t.nu, t.nv, 8)}); }).find("exactly 1"),
+            std::string::npos);
+  auto bad_weight = L;
+  bad_weight.weight = -1.0;
+  EXPECT_NE(error_of([&] { validate_loops(t.c, 1, {bad_weight}); }).find("loop 0: weight must be positive"), std::string::npos);
+  auto gap = L;
+  gap.vertices.erase(gap.vertices.begin() + 2);
+  EXPECT_NE(error_of([&] { validate_loops(t.c, 1, {gap}); }).find("not joined by a mesh edge"), std::string::npos);
+  auto twice = L;
+  twice.vertices.push_back(L.vertices[1]);
+  EXPECT_NE(error_of([&] { validate_loops(t.c, 1, {twice}); }).find("not simple"), std::string::npos);
+  auto range = L;
+  range.vertices[0] = 100000;
+  EXPECT_NE(error_of([&] { validate_loops(t.c, 1, {range}); }).find("out of range"), std::string::npos);
+  Loop short_loop{{0, 1}, 1.0};
+  EXPECT_NE(error_of([&] { validate_loops(t.c, 1, {short_loop}); }).find("at least 3"), std::string::npos);
+  // The link of a vertex bounds a disk.
+  Loop link;
+  const int v = 5 * t.nv + 3;
+  for (int k = t.c.star_begin[v]; k < t.c.star_begin[v + 1]; ++k) link.vertices.push_back(t.c.star_nbr[k]);
+  EXPECT_NE(error_of([&] { validate_loops(t.c, 1, {link}); }).find("contractible"), std::string::npos);
+}
+
+TEST(Loops, ReversedLoopUsesTheMirrorStrip) {
+  Torus t;
+  auto L = test::torus_meridian(t.nu, t.nv, 4);
+  auto R = L;
+  std::reverse(R.vertices.begin(), R.vertices.end());
+  const auto a = initial_foliation(t.c, 1, {L}), b = initial_foliation(t.c, 1, {R});
+  std::vector<int> fa = a.loops[0].strip_faces, fb = b.loops[0].strip_faces;
+  std::sort(fa.begin(), fa.end());
+  std::sort(fb.begin(), fb.end());
+  std::vector<int> common;
+  std::set_intersection(fa.begin(), fa.end(), fb.begin(), fb.end(), std::back_inserter(common));
+  EXPECT_TRUE(common.empty());  // the two sides of the loop
+  EXPECT_EQ(fa.size(), fb.size());
+}
+
+TEST(Loops, GenusTwoSetsCrossingHomotopicAndTooMany) {
+  const auto mesh = generate_surface({2, 12});
+  const auto c = build_connectivity(mesh);
+  const auto cand = candidate_loops(mesh, c);
+  ASSERT_GE(cand.size(), 8u);
+  // Every candidate is admissible on its own.
+  for (const auto& v : cand) EXPECT_EQ(error_of([&] { validate_loops(c, 2, {{v, 1.0}}); }), "");
+  int homotopic = 0, crossing = 0, admissible_pairs = 0;
+  for (size_t i = 0; i < cand.size(); ++i)
+    for (size_t j = i + 1; j < cand.size(); ++j) {
+      const std::string e = error_of([&] { validate_loops(c, 2, {{cand[i], 1.0}, {cand[j], 1.0}}); });
+      homotopic += e.find("homotopic") != std::string::npos;
+      crossing += e.find("not disjoint") != std::string::npos;
+      admissible_pairs += e.empty();
+    }
+  EXPECT_GT(homotopic, 0);  // the shortest loops around one handle, from different roots
+  EXPECT_GT(crossing, 0);   // all loops from one root meet there
+  EXPECT_GT(admissible_pairs, 0);
+  std::vector<Loop> four;
+  for (int i = 0; i < 4; ++i) four.push_back({cand[i], 1.0});
+  EXPECT_NE(error_of([&] { validate_loops(c, 2, four); }).find("too many loops"), std::string::npos);
+}
+
+TEST(Loops, LoopsFileParsing) {
+  const auto loops = parse_loops_json(R"({"loops": [{"vertices": [1, 2, 3], "weight": 2.0}, {"vertices": [4, 5, 6]}]})");
+  ASSERT_EQ(loops.size(), 2u);
+  EXPECT_EQ(loops[0].weight, 2.0);
+  EXPECT_EQ(loops[1].weight, 1.0);
+  EXPECT_THROW(parse_loops_json("{\"loops\": [1, 2"), InvalidInput);
+  EXPECT_THROW(parse_loops_json("{\"curves\": []}"), InvalidInput);
+  EXPECT_THROW(parse_loops_json(R"({"loops": [{"vertices": [1, -2, 3]}]})"), InvalidInput);
+  EXPECT_THROW(parse_loops_json(R"({"loops": [{"vertices": [1, 2, 3], "weight": "a"}]})"), InvalidInput);
+}
