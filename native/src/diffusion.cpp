@@ -4,7 +4,10 @@
 #include "hqd/foliation.h"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <unordered_map>
+#include <limits>
 
 namespace hqd {
 namespace {
@@ -62,6 +65,7 @@ class Diffuser {
            const DiffusionOptions& o)
       : c_(c), alpha_(alpha), F_(std::move(F)), o_(o), heap_(c.n_vertices) {
     tau_ = o.tight_tolerance * wmax;
+    guard_ = o.method == DiffusionMethod::ThreeStep && o.defer_pole_moves;
     threshold_ = o.tolerance * wmax;
     max_moves_ = o.max_moves > 0 ? o.max_moves : 20000LL * c.n_vertices;
     energy_ = dirichlet_energy(alpha_, F_);
@@ -166,8 +170,10 @@ class Diffuser {
       }
       apply_move(c_, F_, v, m);
       bool critical = false;
-      for (int k = 0; k < n && !critical; ++k)
-        critical = before_[k] > 0 && vertex_index(c_, F_, c_.star_nbr[b + k], tau_) == 0;
+      for (int k = 0; k < n && !critical; ++k) {
+        const int after = vertex_index(c_, F_, c_.star_nbr[b + k], tau_);
+        critical = (before_[k] > 0 && after == 0) || (guard_ && before_[k] <= 0 && after > 0);
+      }
       if (critical) {
         for (int k = 0; k < n; ++k) F_[c_.star_spoke[b + k]] = saved_[k];  // exact undo
         active -= is_active(v);
@@ -193,10 +199,14 @@ class Diffuser {
     }
   }
 
-  // Stage 2: moves inside the foliation graph (the vertices still unvisited), critical allowed.
+  // Stage 2: moves inside the foliation graph, on the vertices still unvisited, critical moves
+  // allowed, until every vertex is visited or none left has a positive gradient.  "Positive"
+  // is literal here (above rounding, not above the convergence tolerance): the foliation graph
+  // carries tiny values, and stopping at the tolerance would leave its vertices as poles.
   void stage2() {
+    const double positive = 1e3 * std::numeric_limits<double>::epsilon() * (threshold_ / o_.tolerance);
     for (int v = 0; v < c_.n_vertices; ++v) heap_.update(v, visited_[v] ? 0.0 : step_key(v));
-    while (!capped_ && heap_.top_key() > threshold_) {
+    while (!capped_ && heap_.top_key() > positive) {
       const int v = heap_.top();
       const WhiteheadMove m = optimal_move(c_, alpha_, F_, v, tau_);
       apply(v, m);
@@ -210,17 +220,84 @@ class Diffuser {
   }
 
   // Stage 3 (and the whole GTP baseline): free diffusion until every step is below threshold.
+  // With the pole guard (three-step), a move that would turn a non-pole into a pole is applied
+  // only as the first of a short chain in which the new pole makes its own optimal move, and so
+  // on, until no new pole is left (the pole walks and vanishes); if the chain does not close
+  // within kChain moves, the move is deferred until a neighbour of v moves.
+  static constexpr int kChain = 256;
+  static constexpr int kMaxPoles = 4;
+
   void stage3() {
     for (int v = 0; v < c_.n_vertices; ++v) heap_.update(v, step_key(v));
     initial_top_ = heap_.top_key();
     while (!capped_ && heap_.top_key() > threshold_) {
       const int v = heap_.top();
       const WhiteheadMove m = optimal_move(c_, alpha_, F_, v, tau_);
-      apply(v, m);
-      visited_[v] = 1;
-      heap_.update(v, step_key(v));
-      for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) heap_.update(c_.star_nbr[k], step_key(c_.star_nbr[k]));
+      if (!guard_) {
+        apply(v, m);
+        rekey_around(v);
+        continue;
+      }
+      if (!pole_free_chain(v, m)) {
+        heap_.update(v, 0.0);  // deferred until a neighbour moves
+        continue;
+      }
+      for (const auto& [x, mx] : chain_) {
+        apply(x, mx);
+        rekey_around(x);
+      }
     }
+  }
+
+  void rekey_around(int v) {
+    visited_[v] = 1;
+    heap_.update(v, step_key(v));
+    for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) heap_.update(c_.star_nbr[k], step_key(c_.star_nbr[k]));
+  }
+
+  // Builds chain_ starting with (v, m) and returns true if it leaves no new pole; F_ is
+  // unchanged on return.  "New" is relative to the indices before the chain.
+  bool pole_free_chain(int v, const WhiteheadMove& m) {
+    chain_.clear();
+    journal_.clear();
+    initial_.clear();
+    auto record_ring = [&](int x) {
+      auto note = [&](int y) {
+        if (initial_.find(y) == initial_.end()) initial_[y] = vertex_index(c_, F_, y, tau_);
+      };
+      note(x);
+      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k) note(c_.star_nbr[k]);
+    };
+    auto push = [&](int x, const WhiteheadMove& mx) {
+      record_ring(x);
+      journal_.emplace_back(x, std::vector<double>());
+      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k) journal_.back().second.push_back(F_[c_.star_spoke[k]]);
+      apply_move(c_, F_, x, mx);
+      chain_.emplace_back(x, mx);
+    };
+    push(v, m);
+    bool ok = false;
+    for (int step = 0; step < kChain; ++step) {
+      int pole = -1, count = 0;
+      for (const auto& [y, before] : initial_)
+        if (before <= 0 && vertex_index(c_, F_, y, tau_) > 0) {
+          pole = y;
+          ++count;
+        }
+      if (count == 0) {
+        ok = true;
+        break;
+      }
+      if (count > kMaxPoles) break;
+      const WhiteheadMove mp = optimal_move(c_, alpha_, F_, pole, tau_);
+      if (!mp.descent) break;
+      push(pole, mp);
+    }
+    for (auto it = journal_.rbegin(); it != journal_.rend(); ++it) {
+      int i = 0;
+      for (int k = c_.star_begin[it->first]; k < c_.star_begin[it->first + 1]; ++k) F_[c_.star_spoke[k]] = it->second[i++];
+    }
+    return ok;
   }
 
   const Connectivity& c_;
@@ -231,10 +308,14 @@ class Diffuser {
   double tau_ = 0.0, threshold_ = 0.0, energy_ = 0.0, initial_top_ = 0.0;
   long long moves_ = 0, max_moves_ = 0;
   bool capped_ = false;
+  bool guard_ = false;
   int stage_ = 3;
   std::vector<char> visited_, marked_;
   std::vector<int> before_;
   std::vector<double> saved_;
+  std::vector<std::pair<int, WhiteheadMove>> chain_;
+  std::vector<std::pair<int, std::vector<double>>> journal_;
+  std::unordered_map<int, int> initial_;
 };
 
 }  // namespace

@@ -7,25 +7,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdint>
 #include <string>
 #include <system_error>
 #include <thread>
 #include <vector>
-
-#ifdef HQD_GEN_PROFILE
-#include <chrono>
-#include <cstdio>
-#define PROF(name) prof_mark(name)
-static void prof_mark(const char* name) {
-  static auto last = std::chrono::steady_clock::now();
-  auto now = std::chrono::steady_clock::now();
-  std::fprintf(stderr, "  [%s %.3f]\n", name, std::chrono::duration<double>(now - last).count());
-  last = now;
-}
-#else
-#define PROF(name)
-#endif
 
 namespace hqd {
 namespace {
@@ -37,8 +22,9 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kBigR = 1.0;     // big radius of every torus
 constexpr double kTubeR = 0.38;   // tube radius
 constexpr double kSpacing = 1.8;  // distance between neighbouring torus centres
-constexpr double kBlend = 0.15;   // smooth-union width
-constexpr double kMaxVertices = 2.2e6;
+constexpr double kBlend = 0.45;   // smooth-union width (cubic, C2 blend)
+constexpr double kBlendDrop = kBlend / 6.0;  // the most one blend lowers the plain minimum
+constexpr double kMaxVertices = 2.0e6;
 
 // Deterministic parallel loop over [0, n) in contiguous chunks (results never depend on the
 // number of threads: every index writes only its own output).
@@ -103,20 +89,23 @@ struct Shape {
     double f = torus(p, center(lo), grad ? &gf : nullptr);
     for (int i = lo + 1; i <= hi; ++i) {
       const double t = torus(p, center(i), grad ? &gt : nullptr);
+      // Cubic smooth minimum: min(f, t) - h^3 k / 6 with h = max(k - |f - t|, 0) / k.
       const double h = std::max(kBlend - std::abs(f - t), 0.0) / kBlend;
+      const double w = 0.5 * h * h;  // weight of the larger argument in the gradient
       if (f <= t) {
-        f = f - h * h * kBlend * 0.25;
-        if (grad) gf = gf * (1.0 - 0.5 * h) + gt * (0.5 * h);
+        f = f - h * h * h * kBlendDrop;
+        if (grad) gf = gf * (1.0 - w) + gt * w;
       } else {
-        f = t - h * h * kBlend * 0.25;
-        if (grad) gf = gt * (1.0 - 0.5 * h) + gf * (0.5 * h);
+        f = t - h * h * h * kBlendDrop;
+        if (grad) gf = gt * (1.0 - w) + gf * w;
       }
     }
     if (grad) *grad = gf;
     return f;
   }
 
-  // Lower bound of value() minus the blend: exact SDF of the plain union of all tori.
+  // Exact SDF of the plain union of all tori (1-Lipschitz).  value() >= union_sdf - 2 kBlendDrop
+  // everywhere (two blends at most), and value() < 0 wherever union_sdf < 0.
   double union_sdf(const Vec3& p) const {
     double f = 1e300;
     for (int i = 0; i < genus; ++i) f = std::min(f, torus(p, center(i), nullptr));
@@ -155,9 +144,10 @@ struct Soup {
 
 // Kuhn (Freudenthal) split of every grid cube into 6 tetrahedra around the main diagonal; all
 // cubes are split the same way, so the tetrahedra form a conforming mesh.  Corners are 3-bit
-// codes (bit 0 = +x, bit 1 = +y, bit 2 = +z).  Every tet edge joins codes a subset b.
+// codes (bit 0 = +x, bit 1 = +y, bit 2 = +z); the two ends of every tet edge have nested codes
+// (lower = a & b, upper = a | b), so an edge is named by its lower grid vertex and a direction.
 Soup marching_tetrahedra(const Shape& shape, double h) {
-  const double m = kBlend * 0.25 + 2.0 * h;
+  const double m = 2.0 * kBlendDrop + 2.0 * h;
   const double xmin = shape.center(0) - kBigR - kTubeR - m;
   const double xmax = shape.center(shape.genus - 1) + kBigR + kTubeR + m;
   const double ymax = kBigR + kTubeR + m, zmax = kTubeR + m;
@@ -203,8 +193,8 @@ Soup marching_tetrahedra(const Shape& shape, double h) {
           const Vec3 c = grid_point(ib * B, jb * B, block_layer * B) + Vec3(0.5 * B * h);
           const double d = shape.union_sdf(c);
           signed char st = 0;
-          // value() >= union_sdf - kBlend/2 and value() <= union_sdf inside a torus.
-          if (d - block_radius > 0.5 * kBlend) st = 1;
+          // value() >= union_sdf - 2 kBlendDrop and value() <= union_sdf inside a torus.
+          if (d - block_radius > 2.0 * kBlendDrop) st = 1;
           else if (d + block_radius < 0.0) st = -1;
           block_state[static_cast<std::size_t>(jb) * bx + ib] = st;
         }
@@ -344,24 +334,16 @@ class Remesher {
   void run(int iterations) {
     for (int it = 0; it < iterations; ++it) {
       split_long();
-      PROF("split");
       collapse_short(it == 0 ? 3 : 1);
-      PROF("collapse");
       if (it == 0) compact();
-      PROF("compact");
       flip_valence();
-      PROF("flipval");
       smooth();
-      PROF("smooth");
     }
     for (int it = 0; it < 3; ++it) {
       flip_delaunay(10);
-      PROF("delaunay");
       smooth();
-      PROF("smooth");
     }
     flip_delaunay(30);
-    PROF("delaunay");
     compact();
   }
 
@@ -725,14 +707,13 @@ void build_mesh(TriMesh& mesh, const std::vector<Vec3>& points,
   }
 }
 
-double target_edge(int resolution) { return 2.0 * kPi * kTubeR / resolution; }
+// About resolution + 1 edges around the tube (so that even resolution 4 keeps the tube round).
+double target_edge(int resolution) { return 2.0 * kPi * kTubeR / (resolution + 1.0); }
 
-// Rough area of the pretzel (measured): g tori minus the overlaps.
+// Measured: #V ~= (2.47 g + 1) (resolution + 1)^2 (within a few percent for resolution >= 16).
 double estimated_vertices(int genus, int resolution) {
-  const double area_per_torus = 4.0 * kPi * kPi * kBigR * kTubeR;
-  const double area = genus * area_per_torus;
-  const double L = target_edge(resolution);
-  return area / (std::sqrt(3.0) / 2.0 * L * L);
+  const double n = resolution + 1.0;
+  return (2.47 * genus + 1.0) * n * n;
 }
 
 }  // namespace
@@ -755,23 +736,15 @@ TriMesh generate_surface(const GenerateOptions& opts) {
   const double L = target_edge(opts.resolution);
   // The grid must resolve the topology (tube radius 0.38, holes ~0.8 wide) whatever the target.
   const double h = std::min(1.2 * L, kTubeR / 6.0);
-  PROF("start");
   Soup soup = marching_tetrahedra(shape, h);
-  PROF("mt");
-#ifdef HQD_GEN_PROFILE
-  std::fprintf(stderr, "  mt V=%zu F=%zu\n", soup.points.size(), soup.faces.size());
-#endif
 
   Remesher remesher(shape, L);
   remesher.load(std::move(soup));
-  PROF("load");
   remesher.run(5);
   const std::vector<std::array<int, 3>> faces = remesher.faces();
   const std::vector<Vec3>& points = remesher.points();
   TriMesh out;
-  PROF("export");
   build_mesh(out, points, faces, "generate_surface");
-  PROF("final build");
 
   // Sanity: closed and of the requested genus.
   const long chi = static_cast<long>(out.n_vertices()) - static_cast<long>(out.n_edges()) +
@@ -780,8 +753,8 @@ TriMesh generate_surface(const GenerateOptions& opts) {
     throw SolverError("generate_surface: internal error, Euler characteristic " +
                       std::to_string(chi) + " instead of " + std::to_string(2 - 2 * opts.genus));
   }
-  for (auto h : out.halfedges()) {
-    if (out.is_boundary(h)) throw SolverError("generate_surface: internal error, open mesh");
+  for (auto he : out.halfedges()) {
+    if (out.is_boundary(he)) throw SolverError("generate_surface: internal error, open mesh");
   }
   return out;
 }
@@ -792,6 +765,10 @@ TriMesh make_torus(int nu, int nv, double R, double r) {
   if (!(std::isfinite(R) && std::isfinite(r) && r > 0.0 && R > r)) {
     throw InvalidInput("make_torus: radii R " + std::to_string(R) + ", r " + std::to_string(r) +
                        " need R > r > 0");
+  }
+  if (static_cast<double>(nu) * nv > 5.0e7) {
+    throw InvalidInput("make_torus: grid " + std::to_string(nu) + " x " + std::to_string(nv) +
+                       " too large (more than 5e7 vertices)");
   }
   std::vector<Vec3> points(static_cast<std::size_t>(nu) * nv);
   for (int i = 0; i < nu; ++i) {

@@ -1,1 +1,154 @@
-#include <gtest/gtest.h>
+// Diffusion: agreement with an independent linear solve on the torus, the class test, the
+// three-step intermediate states, homotopy invariance, and the two wrong move rules.
+#include "support.h"
+
+#include "hqd/generate.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+
+#include <cmath>
+
+using namespace hqd;
+
+namespace {
+
+constexpr int kNu = 20, kNv = 8;
+
+// Harmonic function with jump w across the seam between rings nu-1 and 0 (homotopic to the
+// meridian), minimising sum alpha (u_b - u_a + w s_ab)^2; returns |du| per edge.
+std::vector<double> linear_torus_foliation(const Connectivity& c, const std::vector<double>& alpha, int nu, int nv,
+                                           double w) {
+  auto ring = [nv](int v) { return v / nv; };
+  std::vector<Eigen::Triplet<double>> trip;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(c.n_vertices);
+  std::vector<double> jump(c.n_edges, 0.0);
+  for (int e = 0; e < c.n_edges; ++e) {
+    const int a = c.edge_vertices[e][0], b = c.edge_vertices[e][1];
+    // Oriented a -> b: crossing from ring nu-1 to ring 0 adds w.
+    if (ring(a) == nu - 1 && ring(b) == 0) jump[e] = w;
+    if (ring(a) == 0 && ring(b) == nu - 1) jump[e] = -w;
+    trip.push_back({a, a, alpha[e]});
+    trip.push_back({b, b, alpha[e]});
+    trip.push_back({a, b, -alpha[e]});
+    trip.push_back({b, a, -alpha[e]});
+    rhs[a] += alpha[e] * jump[e];
+    rhs[b] -= alpha[e] * jump[e];
+  }
+  trip.push_back({0, 0, 1.0});  // pin the constant
+  Eigen::SparseMatrix<double> L(c.n_vertices, c.n_vertices);
+  L.setFromTriplets(trip.begin(), trip.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
+  const Eigen::VectorXd u = solver.solve(rhs);
+  std::vector<double> F(c.n_edges);
+  for (int e = 0; e < c.n_edges; ++e) F[e] = std::abs(u[c.edge_vertices[e][1]] - u[c.edge_vertices[e][0]] + jump[e]);
+  return F;
+}
+
+FoliateOptions tight_options(DiffusionMethod m, double tol = 1e-12) {
+  FoliateOptions o;
+  o.diffusion.method = m;
+  o.diffusion.tolerance = tol;
+  o.diffusion.keep_stage_values = true;
+  return o;
+}
+
+double max_rel_diff(const std::vector<double>& a, const std::vector<double>& b, double scale) {
+  double d = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]) / scale);
+  return d;
+}
+
+}  // namespace
+
+class TorusDiffusion : public ::testing::TestWithParam<DiffusionMethod> {};
+
+TEST_P(TorusDiffusion, MatchesLinearSolveAndKeepsItsClass) {
+  const auto L = test::load_tri_mesh(make_torus(kNu, kNv));
+  const double w = 1.7;
+  const auto r = foliate(L.mesh, L.report, {test::torus_meridian(kNu, kNv, 0, w)}, tight_options(GetParam()));
+  ASSERT_TRUE(r.diffusion.converged);
+  EXPECT_TRUE(r.singularities.zeros.empty());
+  EXPECT_TRUE(r.singularities.poles.empty());
+  EXPECT_EQ(r.singularities.invalid_faces, 0);
+  const auto lin = linear_torus_foliation(r.conn, r.alpha, kNu, kNv, w);
+  EXPECT_LT(max_rel_diff(r.diffusion.values, lin, w), 1e-6);
+  EXPECT_NEAR(r.diffusion.energy, dirichlet_energy(r.alpha, lin), 1e-9 * r.diffusion.energy);
+  // Class test: crossing the loop once still costs exactly w.
+  EXPECT_NEAR(odd_path_measure(r.conn, r.diffusion.values, r.loops[0].rungs), w, 1e-9 * w);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothMethods, TorusDiffusion, ::testing::Values(DiffusionMethod::ThreeStep, DiffusionMethod::Gtp),
+                         [](const auto& info) { return info.param == DiffusionMethod::Gtp ? "Gtp" : "ThreeStep"; });
+
+TEST(Diffusion, ThreeStepIntermediateStates) {
+  const auto L = test::load_tri_mesh(make_torus(kNu, kNv));
+  const auto r = foliate(L.mesh, L.report, {test::torus_meridian(kNu, kNv, 0)}, tight_options(DiffusionMethod::ThreeStep, 1e-10));
+  const auto& c = r.conn;
+  // After stage 1 the untouched faces (all three corners unvisited) form a one-triangle-wide
+  // closed strip: every such face has exactly two such neighbours, they are connected, and the
+  // strip is an annulus (V - E + F = 0), not a disk.
+  const auto& unvisited = r.diffusion.foliation_graph_vertices;
+  std::vector<char> strip(c.n_faces, 0);
+  int n_strip = 0;
+  for (int f = 0; f < c.n_faces; ++f) {
+    strip[f] = unvisited[c.face_vertices[f][0]] && unvisited[c.face_vertices[f][1]] && unvisited[c.face_vertices[f][2]];
+    n_strip += strip[f];
+  }
+  ASSERT_GT(n_strip, 0);
+  std::set<int> sv, se;
+  for (int f = 0; f < c.n_faces; ++f) {
+    if (!strip[f]) continue;
+    int nbrs = 0;
+    for (int e : c.face_edges[f]) {
+      const int g = c.edge_faces[e][0] == f ? c.edge_faces[e][1] : c.edge_faces[e][0];
+      nbrs += strip[g];
+      se.insert(e);
+    }
+    for (int v : c.face_vertices[f]) sv.insert(v);
+    EXPECT_EQ(nbrs, 2) << "face " << f;
+  }
+  EXPECT_EQ(static_cast<int>(sv.size()) - static_cast<int>(se.size()) + n_strip, 0);
+  // It is homotopic to the loop: it meets every ring of the grid... of the other direction
+  // (each tube circle j) exactly like the meridian does, so its vertices cover all j.
+  std::set<int> js;
+  for (int v : sv) js.insert(v % kNv);
+  EXPECT_EQ(static_cast<int>(js.size()), kNv);
+  // After stage 2 no vertex is a pole.
+  for (int v = 0; v < c.n_vertices; ++v) EXPECT_LE(vertex_index(c, r.diffusion.after_stage2, v, r.tau), 0) << "vertex " << v;
+}
+
+TEST(Diffusion, HomotopicLoopsGiveTheSameFoliation) {
+  const auto L = test::load_tri_mesh(make_torus(kNu, kNv));
+  // A straight meridian, and a loop in the same class that steps over to the next ring along a
+  // diagonal and comes back along a ring edge.
+  Loop straight = test::torus_meridian(kNu, kNv, 5);
+  Loop stair;
+  for (int j = 0; j <= 2; ++j) stair.vertices.push_back(9 * kNv + j);
+  for (int j = 3; j < kNv; ++j) stair.vertices.push_back(10 * kNv + j);
+  stair.vertices.push_back(9 * kNv + kNv - 1);
+  const auto a = foliate(L.mesh, L.report, {straight}, tight_options(DiffusionMethod::ThreeStep, 1e-10));
+  const auto b = foliate(L.mesh, L.report, {stair}, tight_options(DiffusionMethod::ThreeStep, 1e-10));
+  EXPECT_LT(max_rel_diff(a.diffusion.values, b.diffusion.values, 1.0), 1e-4);
+}
+
+TEST(Diffusion, GenusTwoClassTestAndZeros) {
+  const auto L = test::load_tri_mesh(generate_surface({2, 8}));
+  const auto configs = test::loop_configurations(L.mesh, build_connectivity(L.mesh), 2, 3, 7);
+  ASSERT_FALSE(configs.empty());
+  for (const auto& loops : configs) {
+    const auto r = foliate(L.mesh, L.report, loops, tight_options(DiffusionMethod::ThreeStep, 1e-7));
+    EXPECT_TRUE(r.diffusion.converged) << r.diffusion.moves << " moves, max step " << r.diffusion.max_gradient;
+    EXPECT_TRUE(r.singularities.poles.empty()) << r.singularities.poles.size() << " poles, " << loops.size() << " loops";
+    EXPECT_EQ(r.singularities.invalid_faces, 0);
+    int zeros = 0;
+    for (const auto& z : r.singularities.zeros) zeros += z.index;
+    EXPECT_EQ(zeros, -4);
+    for (const auto& P : r.loops) {
+      const double before = odd_path_measure(r.conn, r.initial, P.rungs);
+      const double after = odd_path_measure(r.conn, r.diffusion.values, P.rungs);
+      if (loops.size() == 1) EXPECT_NEAR(before, P.weight, 1e-12);
+      EXPECT_NEAR(after, before, 1e-6 * before) << loops.size() << " loops";
+    }
+  }
+}

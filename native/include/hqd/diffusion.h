@@ -43,6 +43,12 @@ struct DiffusionOptions {
   double tight_tolerance = 1e-10;   ///< tight-corner / zero test, relative to the largest weight
   long long max_moves = 0;          ///< 0: 20000 moves per vertex
   long long progress_every = 1 << 16;  ///< moves between progress calls
+  /// ThreeStep only: in stages 1 and 3, a move that would turn a non-pole vertex (a neighbour
+  /// in stage 1; the vertex or a neighbour in stage 3) into a pole is deferred like a critical
+  /// move, until a neighbour moves.  Without it, stage 3 can snap a spoke to 0, merge two prongs
+  /// of a neighbour into one and leave pole/zero-face pairs that no single move removes (see
+  /// docs/algorithm-notes.md).  Off reproduces Algorithm 2 literally.
+  bool defer_pole_moves = true;
   bool keep_stage_values = false;   ///< keep F after stages 1 and 2 (tests, figures)
   ProgressCallback progress;        ///< optional
 };
