@@ -1,6 +1,7 @@
 find_package(OpenMesh REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 add_library(hqd
   src/mesh.cpp
@@ -13,7 +14,7 @@ add_library(hqd
   src/generate.cpp
 )
 target_include_directories(hqd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hqd PUBLIC OpenMeshCore Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(hqd PUBLIC OpenMeshCore Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(hqd PUBLIC _USE_MATH_DEFINES)
 target_compile_options(hqd PRIVATE -Wall -Wextra)
 

@@ -15,11 +15,16 @@
 #include "hqd/pipeline.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/System/omstream.hh>
 
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -155,17 +160,23 @@ int cmd_foliate(int argc, char** argv) {
   }
   if (a.has("max-moves")) o.diffusion.max_moves = to_int(a.get("max-moves"), "--max-moves");
   const bool quiet = a.has("quiet");
+  const bool tty = isatty(2);
   if (!quiet) {
-    o.diffusion.progress = [](const hqd::Progress& p) {
-      std::fprintf(stderr, "\r%s %5.1f%%  moves %lld  energy %.10g   ", p.stage.c_str(), 100.0 * p.fraction, p.moves,
-                   p.energy);
+    // At most five updates a second on a terminal (one line, redrawn), one every 5 s in a log.
+    auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+    o.diffusion.progress = [tty, last](const hqd::Progress& p) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - *last < std::chrono::milliseconds(tty ? 200 : 5000)) return true;
+      *last = now;
+      std::fprintf(stderr, tty ? "\r%s %5.1f%%  moves %lld  energy %.10g   " : "%s %5.1f%%  moves %lld  energy %.10g\n",
+                   p.stage.c_str(), 100.0 * p.fraction, p.moves, p.energy);
       return true;
     };
   }
   const auto loaded = hqd::load_mesh(mesh_path);
   const auto loops = hqd::read_loops_file(a.get("loops"));
   const auto r = hqd::foliate(loaded.mesh, loaded.report, loops, o);
-  if (!quiet) std::fprintf(stderr, "\n");
+  if (!quiet && tty) std::fprintf(stderr, "\n");
   const auto report = hqd::cli::foliate_report_json(loaded.mesh, loaded.report, r, method);
   if (a.has("report")) write_json(report, a.get("report"));
   if (a.has("foliation-out")) write_json(hqd::cli::foliation_values_json(r), a.get("foliation-out"));
@@ -186,6 +197,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string cmd = argv[1];
+  omerr().disable();  // OpenMesh's readers and writers report through their own streams
+  omlog().disable();
+  omout().disable();
   try {
     if (cmd == "info") return cmd_info(argc, argv);
     if (cmd == "generate") return cmd_generate(argc, argv);

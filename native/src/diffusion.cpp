@@ -114,7 +114,12 @@ class Diffuser {
   // Unclipped relative step of the optimal move at v, the heap key.
   double step_key(int v) const {
     const WhiteheadMove m = optimal_move(c_, alpha_, F_, v, tau_);
-    return m.descent ? m.gradient / m.weight_sum : 0.0;
+    if (!m.descent) return 0.0;
+    const double step = m.gradient / m.weight_sum;
+    // With the pole guard, a pole that can move is never "converged", however small its step:
+    // poles sit where the values are tiny (inside the foliation graph), below any tolerance.
+    if (guard_ && stage_ == 3 && step <= threshold_ && vertex_index(c_, F_, v, tau_) > 0) return 2.0 * threshold_;
+    return step;
   }
 
   void apply(int v, const WhiteheadMove& m) {

@@ -105,7 +105,7 @@ MeshSoup read_soup(const std::string& path) {
     const auto& p = points.point(v);
     soup.points.push_back({p[0], p[1], p[2]});
   }
-  if (soup.triangles.empty()) throw InvalidInput("mesh file '" + path + "' has no faces");
+  if (soup.triangles.empty()) throw InvalidInput("cannot parse mesh file '" + path + "': no faces were read");
   // OpenMesh's readers skip what they cannot parse; a face pointing past the vertices read, a
   // non-finite coordinate or an OFF file shorter than its header means the file is malformed.
   const long long nv = static_cast<long long>(soup.points.size());

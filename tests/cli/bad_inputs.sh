@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# Every bad input exits with status 2 and one line "error: ..." naming the problem.
+# usage: bad_inputs.sh HQD_BINARY SHARED_MESH_DIR
+set -u
+hqd=$1
+shared=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+pass=0
+
+# expect NAME PATTERN -- command...: exit 2, exactly one stderr line, starting "error:" and matching PATTERN.
+expect() {
+  local name=$1 pattern=$2
+  shift 3
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  local lines
+  lines=$(wc -l <"$tmp/err")
+  if [ "$rc" -eq 2 ] && [ "$lines" -eq 1 ] && grep -q "^error: .*$pattern" "$tmp/err"; then
+    pass=$((pass + 1))
+  else
+    echo "FAIL $name: exit $rc, stderr:" >&2
+    cat "$tmp/err" >&2
+    fail=$((fail + 1))
+  fi
+}
+
+"$hqd" generate --genus 1 --resolution 8 --out "$tmp/torus.obj" >/dev/null || { echo "generate failed" >&2; exit 1; }
+"$hqd" generate --genus 2 --resolution 8 --out "$tmp/g2.obj" >/dev/null || { echo "generate failed" >&2; exit 1; }
+"$hqd" loops "$tmp/g2.obj" --count 1 --out "$tmp/g2_loops.json" || { echo "loops failed" >&2; exit 1; }
+
+# A closed genus-0 mesh (octahedron), an open one (octahedron less a face), a non-manifold edge.
+cat >"$tmp/octa.obj" <<'OBJ'
+v 1 0 0
+v -1 0 0
+v 0 1 0
+v 0 -1 0
+v 0 0 1
+v 0 0 -1
+f 1 3 5
+f 3 2 5
+f 2 4 5
+f 4 1 5
+f 3 1 6
+f 2 3 6
+f 4 2 6
+f 1 4 6
+OBJ
+head -n 13 "$tmp/octa.obj" >"$tmp/open.obj"
+{ cat "$tmp/octa.obj"; echo "v 2 2 2"; echo "f 1 3 7"; } >"$tmp/nonmanifold.obj"
+printf 'OFF\n4 2 0\n0 0 0\n1 0 0\n' >"$tmp/truncated.off"
+printf 'this is not a mesh\n' >"$tmp/garbage.obj"
+echo '{"loops": [{"vertices": [0, 1, 2], "weight": 1.0}' >"$tmp/malformed.json"
+echo '{"loops": [{"vertices": [0, 1, 2]}]}' >"$tmp/tri.json"
+echo '{"loops": []}' >"$tmp/empty.json"
+echo '{"loops": [{"vertices": [0, 1, 2], "weight": -1}]}' >"$tmp/negative.json"
+# Two copies of the same loop (printed on one line when --out is not given): they cross.
+"$hqd" loops "$tmp/g2.obj" --count 1 | sed 's/^{"loops":\[\(.*\)\]}$/{"loops":[\1,\1]}/' >"$tmp/twice.json"
+
+expect genus0 "genus 0" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json"
+expect open "open" -- "$hqd" foliate "$tmp/open.obj" --loops "$tmp/tri.json"
+expect nonmanifold "not manifold" -- "$hqd" foliate "$tmp/nonmanifold.obj" --loops "$tmp/tri.json"
+expect truncated "cannot parse" -- "$hqd" info "$tmp/truncated.off"
+expect garbage "cannot parse" -- "$hqd" info "$tmp/garbage.obj"
+expect missing "cannot open" -- "$hqd" info "$tmp/none.off"
+expect malformed_loops "not valid JSON" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/malformed.json"
+expect missing_loops "cannot open loops file" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/none.json"
+expect no_loops "no loops" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/empty.json"
+expect negative_weight "weight must be positive" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/negative.json"
+expect contractible_or_edge "loop 0" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/tri.json"
+expect crossing "not disjoint" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/twice.json"
+expect bad_method "three-step or gtp" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops.json" --diffusion fast
+expect bad_option "unknown option" -- "$hqd" foliate "$tmp/g2.obj" --frobnicate
+expect bad_genus "genus" -- "$hqd" generate --genus 0 --out "$tmp/x.obj"
+expect too_many "--count must be between" -- "$hqd" loops "$tmp/torus.obj" --count 2
+for m in spot_3k.off bunny_3k.off; do
+  [ -f "$shared/$m" ] && expect "$m" "genus 0" -- "$hqd" foliate "$shared/$m" --loops "$tmp/tri.json"
+done
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -39,8 +39,8 @@ using ProgressCallback = std::function<bool(const Progress&)>;
 
 struct DiffusionOptions {
   DiffusionMethod method = DiffusionMethod::ThreeStep;
-  double tolerance = 1e-9;          ///< relative step tolerance (see above)
-  double tight_tolerance = 1e-10;   ///< tight-corner / zero test, relative to the largest weight
+  double tolerance = 1e-7;          ///< relative step tolerance (see above)
+  double tight_tolerance = 1e-12;   ///< tight-corner / zero test, relative to the largest weight
   long long max_moves = 0;          ///< 0: 20000 moves per vertex
   long long progress_every = 1 << 16;  ///< moves between progress calls
   /// ThreeStep only: in stages 1 and 3, a move that would turn a non-pole vertex (a neighbour

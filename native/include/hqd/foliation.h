@@ -4,7 +4,7 @@
 // ALGORITHM.md Sec. 1 and 3 states the definitions used here.
 //
 // A foliation is a value F_e >= 0 per edge (indexed like Connectivity's edges).  Every function
-// here takes `tau`, the tolerance of the tight-corner and zero-value tests (1e-10 times the
+// here takes `tau`, the tolerance of the tight-corner and zero-value tests (1e-12 times the
 // largest loop weight is the default everywhere).
 #pragma once
 
@@ -15,7 +15,7 @@
 namespace hqd {
 
 /// Tolerance used for tight corners and zero values, relative to the largest weight.
-constexpr double kTightTolerance = 1e-10;
+constexpr double kTightTolerance = 1e-12;
 
 /// True if the corner at `v` of face `f` is tight ("o"): F(opposite) = sum of the other two.
 bool corner_tight(const Connectivity& c, const std::vector<double>& F, int f, int corner, double tau);
