@@ -58,6 +58,13 @@ echo '{"loops": [{"vertices": [0, 1, 2], "weight": -1}]}' >"$tmp/negative.json"
 # Two copies of the same loop (printed on one line when --out is not given): they cross.
 "$hqd" loops "$tmp/g2.obj" --count 1 | sed 's/^{"loops":\[\(.*\)\]}$/{"loops":[\1,\1]}/' >"$tmp/twice.json"
 
+# A valid torus loop, the same with its second vertex dropped (a gap), and two torus loops.
+"$hqd" loops "$tmp/torus.obj" --count 1 >"$tmp/torus_loop.json"
+sed 's/"vertices":\[\([0-9]*\),[0-9]*,/"vertices":[\1,/' "$tmp/torus_loop.json" >"$tmp/gap.json"
+sed 's/^{"loops":\[\(.*\)\]}$/{"loops":[\1,\1]}/' "$tmp/torus_loop.json" >"$tmp/torus_two.json"
+
+expect gap "not joined by a mesh edge" -- "$hqd" foliate "$tmp/torus.obj" --loops "$tmp/gap.json"
+expect genus1_two_loops "exactly 1 loop" -- "$hqd" foliate "$tmp/torus.obj" --loops "$tmp/torus_two.json"
 expect genus0 "genus 0" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json"
 expect open "open" -- "$hqd" foliate "$tmp/open.obj" --loops "$tmp/tri.json"
 expect nonmanifold "not manifold" -- "$hqd" foliate "$tmp/nonmanifold.obj" --loops "$tmp/tri.json"

@@ -2,6 +2,7 @@
 // three-step intermediate states, homotopy invariance, and the two wrong move rules.
 #include "support.h"
 
+#include "hqd/errors.h"
 #include "hqd/generate.h"
 
 #include <Eigen/Sparse>
@@ -130,6 +131,7 @@ TEST(Diffusion, HomotopicLoopsGiveTheSameFoliation) {
   const auto a = foliate(L.mesh, L.report, {straight}, tight_options(DiffusionMethod::ThreeStep, 1e-10));
   const auto b = foliate(L.mesh, L.report, {stair}, tight_options(DiffusionMethod::ThreeStep, 1e-10));
   EXPECT_LT(max_rel_diff(a.diffusion.values, b.diffusion.values, 1.0), 1e-4);
+
 }
 
 TEST(Diffusion, GenusTwoClassTestAndZeros) {
@@ -151,4 +153,41 @@ TEST(Diffusion, GenusTwoClassTestAndZeros) {
       EXPECT_NEAR(after, before, 1e-6 * before) << loops.size() << " loops";
     }
   }
+}
+
+TEST(Diffusion, MoveCapReturnsAValidUnconvergedFoliation) {
+  const auto L = test::load_tri_mesh(make_torus(kNu, kNv));
+  for (auto method : {DiffusionMethod::ThreeStep, DiffusionMethod::Gtp}) {
+    FoliateOptions o;
+    o.diffusion.method = method;
+    o.diffusion.max_moves = 500;
+    const auto r = foliate(L.mesh, L.report, {test::torus_meridian(kNu, kNv, 0)}, o);
+    EXPECT_FALSE(r.diffusion.converged);
+    EXPECT_LE(r.diffusion.moves, 500 + 256);  // a stage-3 chain may finish past the cap
+    EXPECT_EQ(r.singularities.invalid_faces, 0);
+    EXPECT_EQ(r.singularities.index_sum, 0);
+    EXPECT_FALSE(r.warnings.empty());
+  }
+}
+
+TEST(Diffusion, ProgressReportsAndCancels) {
+  const auto L = test::load_tri_mesh(make_torus(kNu, kNv));
+  FoliateOptions o;
+  o.diffusion.tolerance = 1e-10;
+  o.diffusion.progress_every = 100;
+  std::vector<Progress> seen;
+  o.diffusion.progress = [&](const Progress& p) {
+    seen.push_back(p);
+    return true;
+  };
+  const auto r = foliate(L.mesh, L.report, {test::torus_meridian(kNu, kNv, 0)}, o);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.front().stage, "stage1");
+  EXPECT_EQ(seen.back().stage, "stage3");
+  for (size_t i = 1; i < seen.size(); ++i) EXPECT_LE(seen[i].energy, seen[i - 1].energy * (1 + 1e-12));
+  for (const auto& p : seen) EXPECT_TRUE(p.fraction >= 0.0 && p.fraction <= 1.0);
+  int calls = 0;
+  o.diffusion.progress = [&](const Progress&) { return ++calls < 3; };
+  EXPECT_THROW(foliate(L.mesh, L.report, {test::torus_meridian(kNu, kNv, 0)}, o), Cancelled);
+  EXPECT_EQ(calls, 3);
 }

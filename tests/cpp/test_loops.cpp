@@ -126,3 +126,21 @@ TEST(Loops, LoopsFileParsing) {
   EXPECT_THROW(parse_loops_json(R"({"loops": [{"vertices": [1, -2, 3]}]})"), InvalidInput);
   EXPECT_THROW(parse_loops_json(R"({"loops": [{"vertices": [1, 2, 3], "weight": "a"}]})"), InvalidInput);
 }
+
+TEST(Loops, StripFallsBackToTheOtherSide) {
+  // A meridian with a detour (0,1) -> (1,2) -> (0,2): the chord (0,1)-(0,2) closes a triangle
+  // on one side, whose strip would be (w, 0, 0); the other side is a simple strip.
+  Torus t;
+  auto id = [&](int i, int j) { return i * t.nv + j; };
+  Loop L{{id(0, 0), id(0, 1), id(1, 2), id(0, 2)}, 1.0};
+  for (int j = 3; j < t.nv; ++j) L.vertices.push_back(id(0, j));
+  auto R = L;
+  std::reverse(R.vertices.begin(), R.vertices.end());
+  const auto a = initial_foliation(t.c, 1, {L}), b = initial_foliation(t.c, 1, {R});
+  EXPECT_NE(a.loops[0].side, b.loops[0].side);  // one of them had to fall back
+  auto fa = a.loops[0].strip_faces, fb = b.loops[0].strip_faces;
+  std::sort(fa.begin(), fa.end());
+  std::sort(fb.begin(), fb.end());
+  EXPECT_EQ(fa, fb);  // both use the one simple side
+  EXPECT_EQ(classify(t.c, a.values, 1e-12).invalid_faces, 0);
+}
