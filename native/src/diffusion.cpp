@@ -6,7 +6,6 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
 #include <limits>
 
 namespace hqd {
@@ -71,6 +70,7 @@ class Diffuser {
     energy_ = dirichlet_energy(alpha_, F_);
     visited_.assign(c.n_vertices, 0);
     marked_.assign(c.n_vertices, 0);
+    stamp_.assign(c.n_vertices, 0);
     before_.reserve(64);
     saved_.reserve(64);
   }
@@ -118,12 +118,17 @@ class Diffuser {
     const double step = m.gradient / m.weight_sum;
     // With the pole guard, a pole that can move is never "converged", however small its step:
     // poles sit where the values are tiny (inside the foliation graph), below any tolerance.
-    if (guard_ && stage_ == 3 && step <= threshold_ && vertex_index(c_, F_, v, tau_) > 0) return 2.0 * threshold_;
+    if (guard_ && stage_ == 3 && step <= threshold_ && index_[v] > 0) return 2.0 * threshold_;
     return step;
   }
 
   void apply(int v, const WhiteheadMove& m) {
     apply_move(c_, F_, v, m);
+    account(m);
+  }
+
+  // Energy, move count, cap and progress for a move already applied to F_.
+  void account(const WhiteheadMove& m) {
     energy_ += m.delta * (m.delta * m.weight_sum - 2.0 * m.gradient);
     ++moves_;
     if (moves_ >= max_moves_) capped_ = true;
@@ -186,11 +191,7 @@ class Diffuser {
         heap_.update(v, 0.0);
         continue;
       }
-      // Keep the bookkeeping of apply() (the move itself is already in F_).
-      energy_ += m.delta * (m.delta * m.weight_sum - 2.0 * m.gradient);
-      ++moves_;
-      if (moves_ >= max_moves_) capped_ = true;
-      if (o_.progress && moves_ % o_.progress_every == 0) report();
+      account(m);  // the move is already in F_
       active -= is_active(v);
       visited_[v] = 1;
       rekey(v, step_key(v));
@@ -233,6 +234,10 @@ class Diffuser {
   static constexpr int kMaxPoles = 4;
 
   void stage3() {
+    if (guard_) {
+      index_.resize(c_.n_vertices);  // kept up to date by pole_free_chain
+      for (int v = 0; v < c_.n_vertices; ++v) index_[v] = vertex_index(c_, F_, v, tau_);
+    }
     for (int v = 0; v < c_.n_vertices; ++v) heap_.update(v, step_key(v));
     initial_top_ = heap_.top_key();
     while (!capped_ && heap_.top_key() > threshold_) {
@@ -247,8 +252,8 @@ class Diffuser {
         heap_.update(v, 0.0);  // deferred until a neighbour moves
         continue;
       }
-      for (const auto& [x, mx] : chain_) {
-        apply(x, mx);
+      for (const auto& [x, mx] : chain_) {  // already in F_
+        account(mx);
         rekey_around(x);
       }
     }
@@ -260,38 +265,41 @@ class Diffuser {
     for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) heap_.update(c_.star_nbr[k], step_key(c_.star_nbr[k]));
   }
 
-  // Builds chain_ starting with (v, m) and returns true if it leaves no new pole; F_ is
-  // unchanged on return.  "New" is relative to the indices before the chain.
+  // Applies the chain starting with (v, m) and returns true if it leaves no new pole ("new"
+  // relative to the indices before the chain); otherwise restores F_ and returns false.
   bool pole_free_chain(int v, const WhiteheadMove& m) {
     chain_.clear();
     journal_.clear();
-    initial_.clear();
-    auto record_ring = [&](int x) {
-      auto note = [&](int y) {
-        if (initial_.find(y) == initial_.end()) initial_[y] = vertex_index(c_, F_, y, tau_);
-      };
-      note(x);
-      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k) note(c_.star_nbr[k]);
+    ++generation_;
+    noted_.clear();
+    auto note = [&](int y) {
+      if (stamp_[y] == generation_) return;
+      stamp_[y] = generation_;
+      noted_.push_back(y);
     };
     auto push = [&](int x, const WhiteheadMove& mx) {
-      record_ring(x);
-      journal_.emplace_back(x, std::vector<double>());
-      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k) journal_.back().second.push_back(F_[c_.star_spoke[k]]);
+      note(x);
+      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k) note(c_.star_nbr[k]);
+      journal_.push_back({x, static_cast<int>(saved_.size())});
+      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k) saved_.push_back(F_[c_.star_spoke[k]]);
       apply_move(c_, F_, x, mx);
       chain_.emplace_back(x, mx);
     };
+    saved_.clear();
     push(v, m);
-    bool ok = false;
     for (int step = 0; step < kChain; ++step) {
       int pole = -1, count = 0;
-      for (const auto& [y, before] : initial_)
-        if (before <= 0 && vertex_index(c_, F_, y, tau_) > 0) {
+      now_index_.clear();
+      for (int y : noted_) {
+        now_index_.push_back(vertex_index(c_, F_, y, tau_));
+        if (index_[y] <= 0 && now_index_.back() > 0) {
           pole = y;
           ++count;
         }
+      }
       if (count == 0) {
-        ok = true;
-        break;
+        for (size_t i = 0; i < noted_.size(); ++i) index_[noted_[i]] = now_index_[i];
+        return true;
       }
       if (count > kMaxPoles) break;
       const WhiteheadMove mp = optimal_move(c_, alpha_, F_, pole, tau_);
@@ -299,10 +307,10 @@ class Diffuser {
       push(pole, mp);
     }
     for (auto it = journal_.rbegin(); it != journal_.rend(); ++it) {
-      int i = 0;
-      for (int k = c_.star_begin[it->first]; k < c_.star_begin[it->first + 1]; ++k) F_[c_.star_spoke[k]] = it->second[i++];
+      int i = it->second;
+      for (int k = c_.star_begin[it->first]; k < c_.star_begin[it->first + 1]; ++k) F_[c_.star_spoke[k]] = saved_[i++];
     }
-    return ok;
+    return false;
   }
 
   const Connectivity& c_;
@@ -319,8 +327,9 @@ class Diffuser {
   std::vector<int> before_;
   std::vector<double> saved_;
   std::vector<std::pair<int, WhiteheadMove>> chain_;
-  std::vector<std::pair<int, std::vector<double>>> journal_;
-  std::unordered_map<int, int> initial_;
+  std::vector<std::pair<int, int>> journal_;  // (vertex, offset of its saved spokes in saved_)
+  std::vector<int> stamp_, index_, now_index_, noted_;  // index_: vertex indices during stage 3
+  int generation_ = 0;
 };
 
 }  // namespace

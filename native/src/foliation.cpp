@@ -88,10 +88,18 @@ WhiteheadMove optimal_move(const Connectivity& c, const std::vector<double>& alp
                            int v, double tau) {
   WhiteheadMove m;
   const int b = c.star_begin[v], n = c.valence(v);
-  // Scratch reused across calls: this runs millions of times per diffusion.
-  thread_local std::vector<double> a, al, rim;
-  thread_local std::vector<char> tight;
-  a.resize(n), al.resize(n), rim.resize(n), tight.resize(n);
+  // This runs millions of times per diffusion: stack buffers for the usual valences.
+  constexpr int kStack = 32;
+  double a_buf[kStack], al_buf[kStack], rim_buf[kStack];
+  char tight_buf[kStack];
+  std::vector<double> a_heap, al_heap, rim_heap;
+  std::vector<char> tight_heap;
+  double *a = a_buf, *al = al_buf, *rim = rim_buf;
+  char* tight = tight_buf;
+  if (n > kStack) {
+    a_heap.resize(n), al_heap.resize(n), rim_heap.resize(n), tight_heap.resize(n);
+    a = a_heap.data(), al = al_heap.data(), rim = rim_heap.data(), tight = tight_heap.data();
+  }
   double total = 0.0, W = 0.0;
   int n_tight = 0;
   for (int k = 0; k < n; ++k) {
