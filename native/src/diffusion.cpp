@@ -62,7 +62,7 @@ class Diffuser {
  public:
   Diffuser(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F, double wmax,
            const DiffusionOptions& o)
-      : c_(c), alpha_(alpha), F_(std::move(F)), o_(o), heap_(c.n_vertices) {
+      : c_(c), alpha_(alpha), F_(std::move(F)), o_(o), heap_(c.n_vertices), wmax_(wmax) {
     tau_ = o.tight_tolerance * wmax;
     guard_ = o.method == DiffusionMethod::ThreeStep && o.defer_pole_moves;
     threshold_ = o.tolerance * wmax;
@@ -93,7 +93,7 @@ class Diffuser {
     r.moves = moves_;
     double worst = 0.0;
     for (int v = 0; v < c_.n_vertices; ++v) worst = std::max(worst, step_key(v));
-    r.max_gradient = worst / (threshold_ / o_.tolerance);
+    r.max_gradient = worst / wmax_;
     r.converged = !capped_ && worst <= threshold_;
     r.values = std::move(F_);
     return r;
@@ -210,7 +210,7 @@ class Diffuser {
   // is literal here (above rounding, not above the convergence tolerance): the foliation graph
   // carries tiny values, and stopping at the tolerance would leave its vertices as poles.
   void stage2() {
-    const double positive = 1e3 * std::numeric_limits<double>::epsilon() * (threshold_ / o_.tolerance);
+    const double positive = 1e3 * std::numeric_limits<double>::epsilon() * wmax_;
     for (int v = 0; v < c_.n_vertices; ++v) heap_.update(v, visited_[v] ? 0.0 : step_key(v));
     while (!capped_ && heap_.top_key() > positive) {
       const int v = heap_.top();
@@ -318,6 +318,7 @@ class Diffuser {
   std::vector<double> F_;
   const DiffusionOptions& o_;
   VertexHeap heap_;
+  double wmax_;
   double tau_ = 0.0, threshold_ = 0.0, energy_ = 0.0, initial_top_ = 0.0;
   long long moves_ = 0, max_moves_ = 0;
   bool capped_ = false;
