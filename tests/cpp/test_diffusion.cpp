@@ -191,3 +191,28 @@ TEST(Diffusion, ProgressReportsAndCancels) {
   EXPECT_THROW(foliate(L.mesh, L.report, {test::torus_meridian(kNu, kNv, 0)}, o), Cancelled);
   EXPECT_EQ(calls, 3);
 }
+
+TEST(Diffusion, HomotopicLoopsOnGenusTwoGiveTheSameFoliation) {
+  // Two different candidate loops that validation calls homotopic (they bound an annulus):
+  // each alone must diffuse to the same harmonic foliation (Theorem 5.2: unique in its class).
+  const auto L = test::load_tri_mesh(generate_surface({2, 8}));
+  const auto c = build_connectivity(L.mesh);
+  const auto cand = candidate_loops(L.mesh, c);
+  int compared = 0;
+  for (size_t i = 0; i < cand.size() && compared < 2; ++i)
+    for (size_t j = i + 1; j < cand.size() && compared < 2; ++j) {
+      try {
+        validate_loops(c, 2, {{cand[i], 1.0}, {cand[j], 1.0}});
+        continue;
+      } catch (const TopologyError& e) {
+        if (std::string(e.what()).find("homotopic") == std::string::npos) continue;
+      }
+      const auto a = foliate(L.mesh, L.report, {{cand[i], 1.0}}, tight_options(DiffusionMethod::ThreeStep, 1e-10));
+      const auto b = foliate(L.mesh, L.report, {{cand[j], 1.0}}, tight_options(DiffusionMethod::ThreeStep, 1e-10));
+      EXPECT_TRUE(a.singularities.poles.empty() && b.singularities.poles.empty());
+      EXPECT_LT(max_rel_diff(a.diffusion.values, b.diffusion.values, 1.0), 1e-4) << "candidates " << i << ", " << j;
+      EXPECT_NEAR(a.diffusion.energy, b.diffusion.energy, 1e-6 * a.diffusion.energy);
+      ++compared;
+    }
+  EXPECT_EQ(compared, 2);
+}
