@@ -2,8 +2,8 @@
 //
 //   hqd info MESH
 //   hqd generate --genus G --resolution N --out MESH.obj
-//   hqd loops MESH [--count K] [--out LOOPS.json]
-//   hqd foliate MESH --loops LOOPS.json [--diffusion three-step|gtp] [--tol T] [--max-moves N]
+//   hqd loops MESH [--mode handles|tunnels|greedy] [--count K] [--out LOOPS.json]
+//   hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels] [--diffusion three-step|gtp] [--tol T] [--max-moves N]
 //               [--report REPORT.json] [--foliation-out F.json] [--quiet]
 //
 // Exit codes: 0 ok, 2 bad input (one line "error: ..." on stderr), 1 internal error.
@@ -34,8 +34,9 @@ const char* kUsage =
     "usage:\n"
     "  hqd info MESH\n"
     "  hqd generate --genus G [--resolution N] --out MESH.obj\n"
-    "  hqd loops MESH [--count K] [--out LOOPS.json]\n"
-    "  hqd foliate MESH --loops LOOPS.json [--diffusion three-step|gtp] [--tol T] [--max-moves N]\n"
+    "  hqd loops MESH [--mode handles|tunnels|greedy] [--count K] [--out LOOPS.json]\n"
+    "  hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels] [--diffusion three-step|gtp] [--tol T]\n"
+    "              [--max-moves N]\n"
     "              [--report REPORT.json] [--foliation-out F.json] [--quiet]\n";
 
 struct Args {
@@ -123,21 +124,34 @@ int cmd_generate(int argc, char** argv) {
   return 0;
 }
 
-int cmd_loops(int argc, char** argv) {
-  Args a = parse(argc, argv, {}, {"count", "out"});
-  const auto loaded = hqd::load_mesh(one_mesh(a));
+// Loops for a mesh: "handles" / "tunnels" (automatic_loops), or "greedy" (the first K
+// admissible candidates, shortest first within each root).
+std::vector<hqd::Loop> find_loops(const hqd::LoadedMesh& loaded, const std::string& mode, int count) {
   const int g = loaded.report.genus;
-  const int count = static_cast<int>(to_int(a.get("count", "1"), "--count"));
+  const auto conn = hqd::build_connectivity(loaded.mesh);
+  if (mode == "handles" || mode == "tunnels") {
+    hqd::AutoLoopOptions o;
+    o.mode = mode == "handles" ? hqd::AutoLoopMode::Handles : hqd::AutoLoopMode::Tunnels;
+    return hqd::automatic_loops(loaded.mesh, conn, g, o);
+  }
+  if (mode != "greedy") throw hqd::InvalidInput("loop mode must be handles, tunnels or greedy, got '" + mode + "'");
   const int max_count = g == 1 ? 1 : 3 * g - 3;
   if (count < 1 || count > max_count)
     throw hqd::InvalidInput("--count must be between 1 and " + std::to_string(max_count) + " for genus " + std::to_string(g));
-  const auto conn = hqd::build_connectivity(loaded.mesh);
   const auto candidates = hqd::candidate_loops(loaded.mesh, conn);
   std::vector<int> order(candidates.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  const auto loops = hqd::greedy_admissible(conn, g, candidates, order, count);
+  auto loops = hqd::greedy_admissible(conn, g, candidates, order, count);
   if (static_cast<int>(loops.size()) < count)
     throw hqd::TopologyError("found only " + std::to_string(loops.size()) + " admissible loops of " + std::to_string(count));
+  return loops;
+}
+
+int cmd_loops(int argc, char** argv) {
+  Args a = parse(argc, argv, {}, {"mode", "count", "out"});
+  const auto loaded = hqd::load_mesh(one_mesh(a));
+  const std::string mode = a.get("mode", a.has("count") ? "greedy" : "handles");
+  const auto loops = find_loops(loaded, mode, static_cast<int>(to_int(a.get("count", "1"), "--count")));
   nlohmann::json j = {{"loops", nlohmann::json::array()}};
   for (const auto& L : loops) j["loops"].push_back({{"vertices", L.vertices}, {"weight", L.weight}});
   if (a.has("out")) write_json(j, a.get("out"));
@@ -174,7 +188,11 @@ int cmd_foliate(int argc, char** argv) {
     };
   }
   const auto loaded = hqd::load_mesh(mesh_path);
-  const auto loops = hqd::read_loops_file(a.get("loops"));
+  // --loops auto[:handles|tunnels] finds them; anything else is a loops file.
+  const std::string loops_arg = a.get("loops");
+  const auto loops = loops_arg.rfind("auto", 0) == 0
+                         ? find_loops(loaded, loops_arg.size() > 5 ? loops_arg.substr(5) : "handles", 1)
+                         : hqd::read_loops_file(loops_arg);
   const auto r = hqd::foliate(loaded.mesh, loaded.report, loops, o);
   if (!quiet && tty) std::fprintf(stderr, "\n");
   const auto report = hqd::cli::foliate_report_json(loaded.mesh, loaded.report, r, method);

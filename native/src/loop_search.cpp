@@ -123,4 +123,163 @@ std::vector<Loop> greedy_admissible(const Connectivity& c, int genus, const std:
   return kept;
 }
 
+double loop_length(const TriMesh& mesh, const std::vector<int>& cycle) {
+  double len = 0.0;
+  for (size_t k = 0; k < cycle.size(); ++k)
+    len += (mesh.point(OpenMesh::VertexHandle(cycle[k])) - mesh.point(OpenMesh::VertexHandle(cycle[(k + 1) % cycle.size()]))).norm();
+  return len;
+}
+
+namespace {
+
+bool jointly_non_separating(const Connectivity& c, const std::vector<Loop>& loops) {
+  return cut_pieces(c, loops).size() == 1;
+}
+
+std::vector<Loop> handle_loops_from(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
+                                    int roots);
+
+// Handles: shortest candidates first, each kept if the set stays admissible and non-separating.
+// More roots give more candidates; they are doubled (twice) when a system is not found.
+std::vector<Loop> handle_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
+  std::vector<Loop> kept;
+  for (int roots = o.roots, attempt = 0; attempt < 3; ++attempt, roots *= 2) {
+    kept = handle_loops_from(mesh, c, genus, o, roots);
+    if (static_cast<int>(kept.size()) == genus) return kept;
+  }
+  throw TopologyError("found only " + std::to_string(kept.size()) + " of " + std::to_string(genus) +
+                      " disjoint handle loops; give loops by hand");
+}
+
+std::vector<Loop> handle_loops_from(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
+                                    int roots) {
+  LoopSearchOptions lo;
+  lo.roots = roots;
+  auto cand = candidate_loops(mesh, c, lo);
+  std::vector<double> len(cand.size());
+  for (size_t i = 0; i < cand.size(); ++i) len[i] = loop_length(mesh, cand[i]);
+  std::vector<int> order(cand.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return len[a] < len[b]; });
+  std::vector<Loop> kept;
+  for (int i : order) {
+    if (static_cast<int>(kept.size()) == genus) break;
+    kept.push_back({cand[i], o.weight});
+    bool ok = true;
+    try {
+      initial_foliation(c, genus, kept);
+      ok = jointly_non_separating(c, kept);
+    } catch (const Error&) {
+      ok = false;
+    }
+    if (!ok) kept.pop_back();
+  }
+  return kept;
+}
+
+// Shortest closed walk through a vertex of `through` that uses the edges in `odd` an odd number
+// of times and avoids the vertices in `blocked`; empty if none.
+std::vector<int> shortest_odd_cycle(const Connectivity& c, const std::vector<double>& len, const std::vector<char>& odd,
+                                    const std::vector<int>& through, const std::vector<char>& blocked) {
+  const double inf = std::numeric_limits<double>::infinity();
+  double best = inf;
+  std::vector<int> best_cycle;
+  std::vector<double> dist(2 * c.n_vertices, inf);
+  std::vector<int> parent(2 * c.n_vertices, -1), touched;
+  using Item = std::pair<double, int>;
+  for (int r : through) {
+    if (blocked[r]) continue;
+    for (int t : touched) dist[t] = inf, parent[t] = -1;
+    touched.clear();
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+    dist[2 * r] = 0.0;
+    touched.push_back(2 * r);
+    pq.push({0.0, 2 * r});
+    while (!pq.empty()) {
+      auto [d, node] = pq.top();
+      pq.pop();
+      if (d > dist[node] || d >= best) continue;
+      if (node == 2 * r + 1) {
+        std::vector<int> cycle;
+        for (int x = node; x != 2 * r; x = parent[x]) cycle.push_back(x / 2);
+        std::reverse(cycle.begin(), cycle.end());  // ends at r
+        std::vector<int> sorted = cycle;
+        std::sort(sorted.begin(), sorted.end());
+        if (std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end() && cycle.size() >= 3) {
+          best = d;
+          best_cycle = cycle;
+        }
+        break;
+      }
+      const int v = node / 2, parity = node % 2;
+      for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+        const int u = c.star_nbr[k], e = c.star_spoke[k];
+        if (blocked[u]) continue;
+        const int next = 2 * u + (parity ^ odd[e]);
+        const double nd = d + len[e];
+        if (nd < dist[next]) {
+          if (dist[next] == inf) touched.push_back(next);
+          dist[next] = nd;
+          parent[next] = node;
+          pq.push({nd, next});
+        }
+      }
+    }
+  }
+  return best_cycle;
+}
+
+// Tunnels for the given handles; `keep_apart` also blocks the rings around earlier tunnels so
+// their strips stay disjoint.  Empty if some handle has no tunnel.
+std::vector<Loop> tunnel_loops_for(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
+                                   const std::vector<Loop>& handles, bool keep_apart);
+
+std::vector<Loop> tunnel_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
+  const auto handles = handle_loops(mesh, c, genus, o);
+  for (bool keep_apart : {true, false}) {
+    auto tunnels = tunnel_loops_for(mesh, c, genus, o, handles, keep_apart);
+    if (tunnels.empty()) continue;
+    try {
+      initial_foliation(c, genus, tunnels);
+      if (jointly_non_separating(c, tunnels)) return tunnels;
+    } catch (const Error&) {
+    }
+  }
+  throw TopologyError("no admissible system of tunnel loops found; give loops by hand");
+}
+
+std::vector<Loop> tunnel_loops_for(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
+                                   const std::vector<Loop>& handles, bool keep_apart) {
+  const auto prepared = initial_foliation(c, genus, handles).loops;
+  std::vector<double> len(c.n_edges);
+  for (int e = 0; e < c.n_edges; ++e)
+    len[e] = (mesh.point(OpenMesh::VertexHandle(c.edge_vertices[e][0])) -
+              mesh.point(OpenMesh::VertexHandle(c.edge_vertices[e][1]))).norm();
+  std::vector<Loop> tunnels;
+  std::vector<char> used(c.n_vertices, 0);  // earlier tunnels and their rings
+  for (int i = 0; i < genus; ++i) {
+    std::vector<char> odd(c.n_edges, 0), blocked = used;
+    for (int e : prepared[i].rungs) odd[e] = 1;
+    for (int j = 0; j < genus; ++j)
+      if (j != i)
+        for (int v : handles[j].vertices) blocked[v] = 1;
+    auto cycle = shortest_odd_cycle(c, len, odd, handles[i].vertices, blocked);
+    if (cycle.empty()) return {};
+    for (int v : cycle) {
+      used[v] = 1;
+      if (keep_apart)
+        for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) used[c.star_nbr[k]] = 1;
+    }
+    tunnels.push_back({cycle, o.weight});
+  }
+  return tunnels;
+}
+
+}  // namespace
+
+std::vector<Loop> automatic_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
+  if (genus < 1) throw TopologyError("automatic loops need genus >= 1");
+  return o.mode == AutoLoopMode::Handles ? handle_loops(mesh, c, genus, o) : tunnel_loops(mesh, c, genus, o);
+}
+
 }  // namespace hqd

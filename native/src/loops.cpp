@@ -9,7 +9,7 @@
 #include <fstream>
 #include <numeric>
 #include <sstream>
-#include <unordered_map>
+#include <map>
 
 namespace hqd {
 namespace {
@@ -102,7 +102,6 @@ void validate_loops(const Connectivity& c, int genus, const std::vector<Loop>& l
                         std::to_string(3 * genus - 3) + " for genus " + std::to_string(genus));
 
   std::vector<int> owner(c.n_vertices, -1);
-  std::vector<int> edge_loop(c.n_edges, -1);
   for (int i = 0; i < n_loops; ++i) {
     const auto& L = loops[i];
     if (!std::isfinite(L.weight) || L.weight <= 0.0)
@@ -122,58 +121,71 @@ void validate_loops(const Connectivity& c, int genus, const std::vector<Loop>& l
     }
     for (int k = 0; k < n; ++k) {
       const int a = L.vertices[k], b = L.vertices[(k + 1) % n];
-      const int e = c.edge_between(a, b);
-      if (e < 0)
+      if (c.edge_between(a, b) < 0)
         throw InvalidInput(loop_name(i) + ": vertices " + std::to_string(a) + " and " + std::to_string(b) +
                            " are not joined by a mesh edge");
-      edge_loop[e] = i;
     }
   }
 
-  // Cut along all loops: faces joined across non-loop edges.
+  for (const auto& piece : cut_pieces(c, loops)) {
+    if (piece.genus != 0) continue;
+    const auto& b = piece.boundaries;
+    if (b.size() == 1) throw TopologyError(loop_name(b[0].first) + " is contractible: it bounds a disk");
+    if (b.size() == 2 && b[0].first != b[1].first)
+      throw TopologyError("loops " + std::to_string(std::min(b[0].first, b[1].first)) + " and " +
+                          std::to_string(std::max(b[0].first, b[1].first)) + " are homotopic: they bound an annulus");
+    if (b.size() == 2 && genus != 1)
+      throw TopologyError(loop_name(b[0].first) + " bounds an annulus with itself");  // impossible for g >= 2
+  }
+}
+
+std::vector<CutPiece> cut_pieces(const Connectivity& c, const std::vector<Loop>& loops) {
+  std::vector<char> on_loop(c.n_vertices, 0), loop_edge(c.n_edges, 0);
+  for (const auto& L : loops) {
+    const int n = static_cast<int>(L.vertices.size());
+    for (int k = 0; k < n; ++k) {
+      on_loop[L.vertices[k]] = 1;
+      loop_edge[c.edge_between(L.vertices[k], L.vertices[(k + 1) % n])] = 1;
+    }
+  }
+  // Faces joined across non-loop edges; per piece (by root face) V, E, F and boundary sides.
   DisjointSets pieces(c.n_faces);
   for (int e = 0; e < c.n_edges; ++e)
-    if (edge_loop[e] < 0) pieces.unite(c.edge_faces[e][0], c.edge_faces[e][1]);
-  std::unordered_map<int, long long> V, E, F;  // per piece root
-  std::unordered_map<int, std::vector<std::pair<int, int>>> sides;  // root -> (loop, side)
+    if (!loop_edge[e]) pieces.unite(c.edge_faces[e][0], c.edge_faces[e][1]);
+  std::map<int, long long> V, E, F;
+  std::map<int, std::vector<std::pair<int, Side>>> sides;
   for (int f = 0; f < c.n_faces; ++f) F[pieces.find(f)]++;
   for (int e = 0; e < c.n_edges; ++e) {
     E[pieces.find(c.edge_faces[e][0])]++;
-    if (edge_loop[e] >= 0) E[pieces.find(c.edge_faces[e][1])]++;
+    if (loop_edge[e]) E[pieces.find(c.edge_faces[e][1])]++;  // a cut edge has a copy on each side
   }
   for (int v = 0; v < c.n_vertices; ++v)
-    if (owner[v] < 0) V[pieces.find(c.star_face[c.star_begin[v]])]++;
-  for (int i = 0; i < n_loops; ++i) {
+    if (!on_loop[v]) V[pieces.find(c.star_face[c.star_begin[v]])]++;
+  for (size_t i = 0; i < loops.size(); ++i) {
     const auto& vs = loops[i].vertices;
     const int n = static_cast<int>(vs.size());
     int left_root = -1, right_root = -1;
-    for (int k = 0; k < n; ++k) {
+    for (int k = 0; k < n; ++k) {  // a loop vertex has one copy on each side
       const int prev = vs[(k + n - 1) % n], v = vs[k], next = vs[(k + 1) % n];
       const int b = c.star_begin[v];
-      const int lf = pieces.find(c.star_face[b + star_position(c, v, next)]);
-      const int rf = pieces.find(c.star_face[b + star_position(c, v, prev)]);
-      V[lf]++;
-      V[rf]++;
-      left_root = lf;
-      right_root = rf;
+      left_root = pieces.find(c.star_face[b + star_position(c, v, next)]);
+      right_root = pieces.find(c.star_face[b + star_position(c, v, prev)]);
+      V[left_root]++;
+      V[right_root]++;
     }
-    sides[left_root].push_back({i, 0});
-    sides[right_root].push_back({i, 1});
+    sides[left_root].push_back({static_cast<int>(i), Side::Left});
+    sides[right_root].push_back({static_cast<int>(i), Side::Right});
   }
+  std::vector<CutPiece> out;
   for (const auto& [root, nf] : F) {
+    CutPiece piece;
+    piece.faces = static_cast<int>(nf);
+    piece.boundaries = sides[root];
     const long long chi = V[root] - E[root] + nf;
-    const auto& b = sides[root];
-    const long long boundaries = static_cast<long long>(b.size());
-    const long long h = (2 - chi - boundaries) / 2;
-    if (h != 0) continue;
-    if (boundaries == 1)
-      throw TopologyError(loop_name(b[0].first) + " is contractible: it bounds a disk");
-    if (boundaries == 2 && b[0].first != b[1].first)
-      throw TopologyError("loops " + std::to_string(std::min(b[0].first, b[1].first)) + " and " +
-                          std::to_string(std::max(b[0].first, b[1].first)) + " are homotopic: they bound an annulus");
-    if (boundaries == 2 && genus != 1)
-      throw TopologyError(loop_name(b[0].first) + " bounds an annulus with itself");  // impossible for g >= 2
+    piece.genus = static_cast<int>((2 - chi - static_cast<long long>(piece.boundaries.size())) / 2);
+    out.push_back(std::move(piece));
   }
+  return out;
 }
 
 InitialFoliation initial_foliation(const Connectivity& c, int genus, const std::vector<Loop>& loops) {

@@ -10,4 +10,7 @@ trap 'rm -rf "$tmp"' EXIT
 "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/loops.json" --report "$tmp/report.json" --quiet | tee "$tmp/summary.txt"
 grep -q ", 0 poles, index sum -4," "$tmp/summary.txt"
 grep -q '"converged": true' "$tmp/report.json"
-echo "1 passed, 0 failed"
+# Automatic handle loops, no loops file.
+"$hqd" foliate "$tmp/g2.obj" --loops auto:handles --quiet | tee "$tmp/auto.txt"
+grep -q ", 2 loops, .* 0 poles, index sum -4," "$tmp/auto.txt"
+echo "2 passed, 0 failed"

@@ -6,7 +6,10 @@
 // length of the loop they close; the 2g edges in neither close 2g simple non-contractible loops.
 // Several roots give several families; `greedy_admissible` picks disjoint, admissible subsets.
 //
-// This is the simple first step; handle/tunnel and pants systems are issue 5.
+// `automatic_loops` builds admissible systems from them: `Handles`, g disjoint loops that do not
+// separate the surface even together, chosen shortest first (one around each handle, the
+// paper's Fig. 21); `Tunnels`, for each handle loop the shortest closed path crossing it once and
+// no other handle loop, the g of them disjoint.  (The 3g - 3 pants system is still to come.)
 #pragma once
 
 #include "hqd/loops.h"
@@ -23,6 +26,24 @@ struct LoopSearchOptions {
 /// Simple, non-contractible edge loops (vertex cycles), shortest first within each root.
 std::vector<std::vector<int>> candidate_loops(const TriMesh& mesh, const Connectivity& c,
                                               const LoopSearchOptions& opts = {});
+
+enum class AutoLoopMode {
+  Handles,  ///< g short, disjoint, jointly non-separating loops
+  Tunnels,  ///< g disjoint loops, the i-th crossing the i-th handle loop once
+};
+
+struct AutoLoopOptions {
+  AutoLoopMode mode = AutoLoopMode::Handles;
+  int roots = 16;       ///< roots of the candidate families
+  double weight = 1.0;  ///< weight of every loop
+};
+
+/// An admissible system found automatically; deterministic for a given mesh.
+/// \throw TopologyError if the candidates do not contain such a system (it names the mode).
+std::vector<Loop> automatic_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& opts = {});
+
+/// Geometric length of a vertex cycle.
+double loop_length(const TriMesh& mesh, const std::vector<int>& cycle);
 
 /// Takes candidates in `order` and keeps each one that, added to those kept so far, still gives
 /// a valid initial foliation (validate_loops and disjoint strips), until `count` are kept.

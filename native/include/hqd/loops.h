@@ -55,6 +55,16 @@ std::vector<Loop> read_loops_file(const std::string& path);
 /// \throw InvalidInput (malformed loop) or TopologyError (inadmissible set), naming the loop(s).
 void validate_loops(const Connectivity& conn, int genus, const std::vector<Loop>& loops);
 
+/// One piece of the mesh cut along loops: its faces, genus, and the loop sides bounding it.
+struct CutPiece {
+  int faces = 0;
+  int genus = 0;
+  std::vector<std::pair<int, Side>> boundaries;  ///< (loop index, side facing this piece)
+};
+/// The pieces of the mesh cut along the loops (one piece: the loops do not separate the mesh).
+/// \pre each loop is closed, simple and joined by edges, and the loops are disjoint.
+std::vector<CutPiece> cut_pieces(const Connectivity& conn, const std::vector<Loop>& loops);
+
 /// validate_loops, then the strips and F(0).  Each loop's strip is tried on its left, then on
 /// its right side.  \throw TopologyError if neither side gives a simple strip disjoint from the
 /// other loops' strips.
