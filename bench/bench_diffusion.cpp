@@ -82,7 +82,7 @@ int scaling(const std::vector<std::string>& meshes, double tol, long long cap) {
       std::printf("| %s | %d | %d | %s | %lld | %.0f | %.9g | %.2f | %s | %zu | %zu |\n", label(arg).c_str(),
                   m.report.genus, m.report.vertices, method == DiffusionMethod::Gtp ? "gtp" : "three-step",
                   r.diffusion.moves, static_cast<double>(r.diffusion.moves) / m.report.vertices, r.diffusion.energy,
-                  r.seconds_total, r.diffusion.converged ? "yes" : "no (cap)", r.singularities.poles.size(),
+                  r.seconds_total, r.diffusion.converged ? "yes" : (cap > 0 && r.diffusion.moves >= cap ? "no (cap)" : "no (stalled)"), r.singularities.poles.size(),
                   r.singularities.zeros.size());
       std::fflush(stdout);
     }

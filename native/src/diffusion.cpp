@@ -178,8 +178,11 @@ class Diffuser {
         before_[k] = vertex_index(c_, F_, c_.star_nbr[b + k], tau_);
         saved_[k] = F_[c_.star_spoke[b + k]];
       }
+      const int before_v = guard_ ? vertex_index(c_, F_, v, tau_) : 0;
       apply_move(c_, F_, v, m);
-      bool critical = false;
+      // Critical: a neighbouring pole becomes regular.  With the guard, also: a non-pole
+      // (the vertex or a neighbour) becomes a pole.
+      bool critical = guard_ && before_v <= 0 && vertex_index(c_, F_, v, tau_) > 0;
       for (int k = 0; k < n && !critical; ++k) {
         const int after = vertex_index(c_, F_, c_.star_nbr[b + k], tau_);
         critical = (before_[k] > 0 && after == 0) || (guard_ && before_[k] <= 0 && after > 0);
@@ -209,19 +212,42 @@ class Diffuser {
   // allowed, until every vertex is visited or none left has a positive gradient.  "Positive"
   // is literal here (above rounding, not above the convergence tolerance): the foliation graph
   // carries tiny values, and stopping at the tolerance would leave its vertices as poles.
+  // With the pole guard, a vertex that is still a pole after its move stays in the heap.
   void stage2() {
     const double positive = 1e3 * std::numeric_limits<double>::epsilon() * wmax_;
-    for (int v = 0; v < c_.n_vertices; ++v) heap_.update(v, visited_[v] ? 0.0 : step_key(v));
+    auto key = [&](int v) {
+      const bool eligible = !visited_[v] || (guard_ && vertex_index(c_, F_, v, tau_) > 0);
+      return eligible ? step_key(v) : 0.0;
+    };
+    // A pole with no move at all (one tight corner, next to a zero face) is stuck for good.
+    auto stuck = [&](int u) { return vertex_index(c_, F_, u, tau_) > 0 && !optimal_move(c_, alpha_, F_, u, tau_).descent; };
+    std::vector<int> ring;
+    std::vector<char> stuck_before;
+    for (int v = 0; v < c_.n_vertices; ++v) heap_.update(v, key(v));
     while (!capped_ && heap_.top_key() > positive) {
       const int v = heap_.top();
       const WhiteheadMove m = optimal_move(c_, alpha_, F_, v, tau_);
+      if (guard_) {
+        // With the guard, a move that leaves a new stuck pole is deferred until a neighbour moves.
+        ring.assign(1, v);
+        for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) ring.push_back(c_.star_nbr[k]);
+        stuck_before.clear();
+        for (int u : ring) stuck_before.push_back(stuck(u));
+        std::vector<double> saved;
+        for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) saved.push_back(F_[c_.star_spoke[k]]);
+        apply_move(c_, F_, v, m);
+        bool bad = false;
+        for (size_t i = 0; i < ring.size() && !bad; ++i) bad = !stuck_before[i] && stuck(ring[i]);
+        for (int k = c_.star_begin[v], i = 0; k < c_.star_begin[v + 1]; ++k, ++i) F_[c_.star_spoke[k]] = saved[i];
+        if (bad) {
+          heap_.update(v, 0.0);
+          continue;
+        }
+      }
       apply(v, m);
       visited_[v] = 1;
-      heap_.update(v, 0.0);
-      for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) {
-        const int u = c_.star_nbr[k];
-        if (!visited_[u]) heap_.update(u, step_key(u));
-      }
+      heap_.update(v, key(v));
+      for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) heap_.update(c_.star_nbr[k], key(c_.star_nbr[k]));
     }
   }
 
@@ -236,6 +262,7 @@ class Diffuser {
   void stage3() {
     if (guard_) {
       index_.resize(c_.n_vertices);  // kept up to date by pole_free_chain
+      stuck_before_.assign(c_.n_vertices, 0);
       for (int v = 0; v < c_.n_vertices; ++v) index_[v] = vertex_index(c_, F_, v, tau_);
     }
     for (int v = 0; v < c_.n_vertices; ++v) heap_.update(v, step_key(v));
@@ -276,6 +303,7 @@ class Diffuser {
       if (stamp_[y] == generation_) return;
       stamp_[y] = generation_;
       noted_.push_back(y);
+      if (index_[y] > 0) stuck_before_[y] = !optimal_move(c_, alpha_, F_, y, tau_).descent;
     };
     auto push = [&](int x, const WhiteheadMove& mx) {
       note(x);
@@ -290,13 +318,18 @@ class Diffuser {
     for (int step = 0; step < kChain; ++step) {
       int pole = -1, count = 0;
       now_index_.clear();
+      bool new_stuck = false;  // a pole that could move and now cannot
       for (int y : noted_) {
         now_index_.push_back(vertex_index(c_, F_, y, tau_));
-        if (index_[y] <= 0 && now_index_.back() > 0) {
+        if (now_index_.back() <= 0) continue;
+        if (index_[y] <= 0) {
           pole = y;
           ++count;
+        } else if (!stuck_before_[y] && !optimal_move(c_, alpha_, F_, y, tau_).descent) {
+          new_stuck = true;
         }
       }
+      if (new_stuck) break;
       if (count == 0) {
         for (size_t i = 0; i < noted_.size(); ++i) index_[noted_[i]] = now_index_[i];
         return true;
@@ -330,6 +363,7 @@ class Diffuser {
   std::vector<std::pair<int, WhiteheadMove>> chain_;
   std::vector<std::pair<int, int>> journal_;  // (vertex, offset of its saved spokes in saved_)
   std::vector<int> stamp_, index_, now_index_, noted_;  // index_: vertex indices during stage 3
+  std::vector<char> stuck_before_;
   int generation_ = 0;
 };
 

@@ -81,13 +81,13 @@ struct Working {
 };
 
 Working build_working(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
-                      std::vector<ZeroPoint>& zeros) {
+                      const std::vector<ZeroPoint>& zeros) {
   Working w;
   w.mesh = mesh;
   w.n_edges_in = conn.n_edges;
   w.tripod_of_face.assign(conn.n_faces, -1);
   for (auto& z : zeros) {
-    if (!z.in_face) continue;
+    if (!z.in_face || z.snapped) continue;
     const auto P = Vec3(z.position[0], z.position[1], z.position[2]);
     const auto vh = w.mesh.add_vertex(P);
     w.mesh.split(OpenMesh::FaceHandle(z.face), vh);
@@ -107,7 +107,7 @@ Working build_working(const TriMesh& mesh, const Connectivity& conn, const std::
   w.face_origin.resize(c.n_faces);
   for (int f = 0; f < c.n_faces; ++f) w.face_origin[f] = f < conn.n_faces ? f : -1;
   for (const auto& z : zeros) {
-    if (!z.in_face) {
+    if (!z.in_face || z.snapped) {
       w.is_zero[z.vertex] = 1;
       continue;
     }
@@ -502,6 +502,7 @@ double u_transitions(const Working& w, const Disk& disk, const std::vector<doubl
     if (!(best_weight > gap)) throw SolverError("seam arc " + str(static_cast<int>(ai)) + ": u is level on both sides; its sign is undetermined");
     for (const auto& [wt, s] : votes)
       if (s != vote) disagree = std::max(disagree, wt);
+    if (disagree > 1e3 * gap && getenv("HQD_DEBUG")) { for (size_t i = 0; i < votes.size(); ++i) fprintf(stderr, "edge %d (%d-%d) F %g weight %g s %d zero %d %d\n", a.edges[i], a.vertices[i], a.vertices[i+1], w.F[a.edges[i]], votes[i].first, votes[i].second, w.is_zero[a.vertices[i]], w.is_zero[a.vertices[i+1]]); }
     if (disagree > 1e3 * gap)
       throw SolverError("seam arc " + str(static_cast<int>(ai)) + ": the sign of u's transition changes along the arc");
     a.sign = static_cast<int>(vote);
@@ -703,6 +704,335 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
   return std::vector<double>(v.data(), v.data() + nd);
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// Stages 1-4 for one choice of anchors.
+
+struct Stages {
+  Working w;
+  std::vector<char> cut;  // #E_w
+  Disk disk;
+  std::vector<Arc> arcs;
+  std::vector<int> arc_of_edge;  // #E_w -> arc, or -1
+  std::vector<Uv> z;             // per disk vertex: (u, v)
+  double u_residual = 0.0;       // absolute
+  double u_transition = 0.0;     // absolute
+  double uv_scale = 0.0;         // diagonal of the UV bounding box
+};
+
+Stages run_stages(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
+                  const std::vector<ZeroPoint>& zeros, double gap, double tol, double Fmax) {
+  Stages s;
+  s.w = build_working(mesh, conn, F, zeros);
+  const Working& w = s.w;
+  const Connectivity& wc = w.conn;
+  s.cut = cut_graph(w);
+  const CutCheck wcut = check_cut(wc, s.cut);
+  if (!wcut.is_disk())
+    throw SolverError("cut graph: the cut working mesh is not a disk (Euler characteristic " + str(wcut.euler_characteristic) +
+                      ", " + str(wcut.components) + " components)");
+  for (int v = 0; v < wc.n_vertices; ++v) {
+    if (!w.is_zero[v]) continue;
+    bool on = false;
+    for (int k = wc.star_begin[v]; k < wc.star_begin[v + 1]; ++k) on = on || s.cut[wc.star_spoke[k]];
+    if (!on) throw SolverError("cut graph: the zero at working vertex " + str(v) + " is not on the cut");
+  }
+  s.disk = build_disk(wc, s.cut);
+
+  const UIntegration ui = integrate_u(w, s.disk, s.cut, gap);
+  const std::vector<double>& u = ui.u;
+  for (int f = 0; f < wc.n_faces; ++f)
+    for (int i = 0; i < 3; ++i) {
+      const double du = u[s.disk.corner[f][(i + 1) % 3]] - u[s.disk.corner[f][(i + 2) % 3]];
+      s.u_residual = std::max(s.u_residual, std::abs(std::abs(du) - w.F[wc.face_edges[f][i]]));
+    }
+  if (!(s.u_residual <= tol))
+    throw SolverError("u integration is inconsistent: residual " + std::to_string(s.u_residual / Fmax) + " of max F" +
+                      (ui.ambiguous ? " (after " + str(ui.ambiguous) + " undecided faces)" : ""));
+  s.arcs = trace_arcs(w, s.disk, s.cut);
+  s.u_transition = u_transitions(w, s.disk, u, s.arcs, gap);
+  if (!(s.u_transition <= tol))
+    throw SolverError("u's seam transition is not constant along an arc: deviation " +
+                      std::to_string(s.u_transition / Fmax) + " of max F");
+  const std::vector<double> v = solve_v(w, s.disk, u, s.arcs);
+  s.z.resize(s.disk.n);
+  double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  double hi[2] = {-lo[0], -lo[1]};
+  for (int d = 0; d < s.disk.n; ++d) {
+    if (!std::isfinite(u[d]) || !std::isfinite(v[d])) throw SolverError("natural coordinates are not finite");
+    s.z[d] = {u[d], v[d]};
+    for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], s.z[d][k]), hi[k] = std::max(hi[k], s.z[d][k]);
+  }
+  s.uv_scale = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
+  if (!(s.uv_scale > 0.0)) throw SolverError("natural coordinates: the UV image is a point");
+  s.arc_of_edge.assign(wc.n_edges, -1);
+  for (size_t a = 0; a < s.arcs.size(); ++a)
+    for (int e : s.arcs[a].edges) s.arc_of_edge[e] = static_cast<int>(a);
+  return s;
+}
+
+// UV of tripod vertex p (a leaf of the cut: one chart).
+Uv tripod_uv(const Stages& s, int p) {
+  const Connectivity& wc = s.w.conn;
+  const int f = wc.star_face[wc.star_begin[p]];
+  return s.z[s.disk.corner[f][corner_of(wc, f, p)]];
+}
+
+// The working face whose corners an input face takes (except at its own anchor): the face
+// itself, or for a split face the sub-triangle opposite its anchor.
+int source_face(const Working& w, int f) {
+  const int p = w.tripod_of_face[f];
+  if (p < 0) return f;
+  const Connectivity& wc = w.conn;
+  for (int k = wc.star_begin[p]; k < wc.star_begin[p + 1]; ++k)
+    if (corner_of(wc, wc.star_face[k], w.anchor[p]) < 0) return wc.star_face[k];
+  throw SolverError("working mesh: split face " + str(f) + " has no sub-triangle opposite its anchor");
+}
+
+// The zero's UV P carried around vertex x (a corner of p's face) into each of x's charts, by
+// the exact seam transitions, starting from the face after the spoke x - p (whose chart holds
+// p at P).  Out: (disk vertex of x, value).  False if going once around does not return to P.
+bool transport(const Stages& s, int x, int p, const Uv& P, std::vector<std::pair<int, Uv>>& out) {
+  const Connectivity& wc = s.w.conn;
+  const int b = wc.star_begin[x], n = wc.valence(x);
+  int k0 = -1;
+  for (int k = 0; k < n; ++k)
+    if (wc.star_nbr[b + k] == p) k0 = k;
+  if (k0 < 0) throw SolverError("vertex " + str(x) + " is not next to tripod vertex " + str(p));
+  auto chart = [&](int k) {
+    const int f = wc.star_face[b + k];
+    return s.disk.corner[f][corner_of(wc, f, x)];
+  };
+  out.clear();
+  Uv value = P;
+  int prev = chart(k0);
+  out.push_back({prev, value});
+  for (int j = 1; j <= n; ++j) {
+    const int k = (k0 + j) % n, d = chart(k);
+    if (d == prev) continue;
+    // Crossing cut spoke k from chart `prev` to chart `d`: uv_d = s uv_prev + c exactly.
+    const int a = s.arc_of_edge[wc.star_spoke[b + k]];
+    if (a < 0) throw SolverError("vertex " + str(x) + ": a cut spoke without an arc");
+    const double sg = s.arcs[a].sign;
+    value = {s.z[d][0] + sg * (value[0] - s.z[prev][0]), s.z[d][1] + sg * (value[1] - s.z[prev][1])};
+    if (j == n) return std::hypot(value[0] - P[0], value[1] - P[1]) <= 1e-9 * s.uv_scale;
+    out.push_back({d, value});
+    prev = d;
+  }
+  return true;
+}
+
+// Determinant and K = s1 / s2 of the Jacobian of the 3D triangle (in its own plane) -> UV.
+// False if the triangle is degenerate in 3D or in UV.
+bool face_jacobian(const Vec3& x0, const Vec3& x1, const Vec3& x2, const std::array<Uv, 3>& q, double& det, double& K) {
+  const Vec3 e1 = x1 - x0, e2 = x2 - x0;
+  const double l1 = e1.norm();
+  const Vec3 n = OpenMesh::cross(e1, e2);
+  const double a2 = n.norm();
+  if (!(a2 > 0.0) || !(l1 > 0.0)) return false;
+  // The triangle in its own plane: p1 = (l1, 0), p2 = (px, py), py > 0.
+  const Vec3 t1 = e1 / l1, t2 = OpenMesh::cross(n / a2, t1);
+  const double px = OpenMesh::dot(e2, t1), py = OpenMesh::dot(e2, t2);
+  const double q1u = q[1][0] - q[0][0], q1v = q[1][1] - q[0][1], q2u = q[2][0] - q[0][0], q2v = q[2][1] - q[0][1];
+  // J = [q1 q2] [p1 p2]^-1, [p1 p2]^-1 = [[1/l1, -px/(l1 py)], [0, 1/py]].
+  const double a = q1u / l1, bb = (q2u - q1u * px / l1) / py;
+  const double c = q1v / l1, d = (q2v - q1v * px / l1) / py;
+  det = a * d - bb * c;
+  const double E = a * a + bb * bb + c * c + d * d;
+  const double sum = std::sqrt(E + 2.0 * std::abs(det)), diff = std::sqrt(std::max(0.0, E - 2.0 * std::abs(det)));
+  if (!(sum - diff > 0.0) || det == 0.0 || !std::isfinite(sum)) return false;
+  K = (sum + diff) / (sum - diff);
+  return true;
+}
+
+// The sub-triangle of p's face that does not contain corner x.
+int sub_face_opposite(const Connectivity& wc, int p, int x) {
+  for (int k = wc.star_begin[p]; k < wc.star_begin[p + 1]; ++k)
+    if (corner_of(wc, wc.star_face[k], x) < 0) return wc.star_face[k];
+  throw SolverError("working mesh: no sub-triangle of tripod vertex " + str(p) + " avoids vertex " + str(x));
+}
+
+// UV of every anchor corner (per disk vertex) for the anchors in `anchor` (per input face
+// zero: its face and anchor vertex), carried around each anchor by transport.
+struct AnchorValues {
+  std::vector<char> has;
+  std::vector<Uv> value;
+};
+AnchorValues anchor_values(const Stages& s, const std::vector<std::pair<int, int>>& face_anchor, int skip) {
+  AnchorValues r;
+  r.has.assign(s.disk.n, 0);
+  r.value.resize(s.disk.n);
+  std::vector<std::pair<int, Uv>> vals;
+  for (int i = 0; i < static_cast<int>(face_anchor.size()); ++i) {
+    if (i == skip) continue;
+    const int p = s.w.tripod_of_face[face_anchor[i].first];
+    if (!transport(s, face_anchor[i].second, p, tripod_uv(s, p), vals))
+      throw SolverError("anchor " + str(face_anchor[i].second) + ": the seam transitions around it do not fix its zero");
+    for (const auto& [d, v] : vals) r.has[d] = 1, r.value[d] = v;
+  }
+  return r;
+}
+
+// What moving zero i (of split face f) onto its corner x does to the input faces around the
+// corners of f, the other zeros staying on their anchors: (faces that flip or degenerate,
+// largest K).  Smaller is better.
+std::pair<int, double> anchor_score(const TriMesh& mesh, const Connectivity& conn, const Stages& s,
+                                    const std::vector<std::pair<int, int>>& face_anchor, int i, int x) {
+  const Working& w = s.w;
+  const Connectivity& wc = w.conn;
+  const int f = face_anchor[i].first;
+  const int p = w.tripod_of_face[f];
+  const Uv P = tripod_uv(s, p);
+  const AnchorValues others = anchor_values(s, face_anchor, i);
+  std::vector<std::pair<int, Uv>> mine;
+  const auto worst_case = std::make_pair(std::numeric_limits<int>::max(), std::numeric_limits<double>::infinity());
+  if (!transport(s, x, p, P, mine)) return worst_case;
+  std::map<int, int> zero_of_face;  // split input face -> its index in face_anchor
+  for (int j = 0; j < static_cast<int>(face_anchor.size()); ++j) zero_of_face[face_anchor[j].first] = j;
+  std::set<int> faces;
+  for (int y : conn.face_vertices[f])
+    for (int k = conn.star_begin[y]; k < conn.star_begin[y + 1]; ++k) faces.insert(conn.star_face[k]);
+  int bad = 0;
+  double worst = 1.0;
+  for (int g : faces) {
+    int own_anchor = -1, src = g, pg = -1;
+    const auto it = zero_of_face.find(g);
+    if (it != zero_of_face.end()) {
+      own_anchor = it->second == i ? x : face_anchor[it->second].second;
+      pg = w.tripod_of_face[g];
+      src = sub_face_opposite(wc, pg, own_anchor);
+    }
+    std::array<Uv, 3> q{};
+    for (int c = 0; c < 3; ++c) {
+      const int y = conn.face_vertices[g][c];
+      if (y == own_anchor) {
+        q[c] = tripod_uv(s, pg);
+        continue;
+      }
+      const int ci = corner_of(wc, src, y);
+      if (ci < 0) return worst_case;
+      const int d = s.disk.corner[src][ci];
+      q[c] = others.has[d] ? others.value[d] : s.z[d];
+      if (y == x)
+        for (const auto& [dv, val] : mine)
+          if (dv == d) q[c] = val;
+    }
+    const auto& fv = conn.face_vertices[g];
+    double det = 0.0, K = 0.0;
+    if (!face_jacobian(point(mesh, fv[0]), point(mesh, fv[1]), point(mesh, fv[2]), q, det, K) || det < 0.0) {
+      ++bad;
+      continue;
+    }
+    worst = std::max(worst, K);
+  }
+  return {bad, worst};
+}
+
+// Conformal relaxation around the anchors (output stage, on the input mesh).  Moving a zero onto
+// its anchor leaves the anchor's rings stretched; here the UVs of the vertices within `rings`
+// rings of an anchor (zeros and anchors stay fixed, so do the vertices further out) minimise the
+// conformal energy sum_t area_t |grad v - J grad u|^2 (LSCM with a fixed boundary).  Each free
+// vertex y has one unknown z_y in a reference chart and every corner of y is
+// s_c z_y + c_c, with s_c, c_c its fixed chart change, so the seam transitions stay exact.
+void relax_anchors(const TriMesh& mesh, const Connectivity& conn, const std::vector<char>& fixed_vertex,
+                   const std::vector<int>& anchors, const std::vector<int>& seam_arc, const std::vector<SeamArc>& arcs,
+                   int rings, std::vector<std::array<std::array<double, 2>, 3>>& corner_uv) {
+  if (rings <= 0 || anchors.empty()) return;
+  std::vector<int> ring(conn.n_vertices, -1);
+  std::vector<int> queue;
+  for (int m : anchors) ring[m] = 0, queue.push_back(m);
+  for (size_t i = 0; i < queue.size(); ++i) {
+    const int v = queue[i];
+    if (ring[v] >= rings) continue;
+    for (int k = conn.star_begin[v]; k < conn.star_begin[v + 1]; ++k)
+      if (ring[conn.star_nbr[k]] < 0) ring[conn.star_nbr[k]] = ring[v] + 1, queue.push_back(conn.star_nbr[k]);
+  }
+  std::vector<int> unknown(conn.n_vertices, -1);
+  int n = 0;
+  for (int v = 0; v < conn.n_vertices; ++v)
+    if (ring[v] >= 1 && !fixed_vertex[v]) unknown[v] = n++;
+  if (n == 0) return;
+  // Chart change of every corner of a free vertex: walk its star, crossing seam spokes.
+  std::vector<std::array<double, 3>> sign(conn.n_faces, {1.0, 1.0, 1.0});
+  std::vector<std::array<Uv, 3>> offset(conn.n_faces);
+  std::vector<Uv> z0(n);
+  for (int y = 0; y < conn.n_vertices; ++y) {
+    if (unknown[y] < 0) continue;
+    const int b = conn.star_begin[y], deg = conn.valence(y);
+    double sg = 1.0;
+    const int f0 = conn.star_face[b];
+    const Uv ref = corner_uv[f0][corner_of(conn, f0, y)];
+    z0[unknown[y]] = ref;
+    for (int k = 0; k < deg; ++k) {
+      if (k > 0) {
+        const int a = seam_arc[conn.star_spoke[b + k]];
+        if (a >= 0) sg *= arcs[a].sign;
+      }
+      const int f = conn.star_face[b + k], i = corner_of(conn, f, y);
+      sign[f][i] = sg;
+      offset[f][i] = {corner_uv[f][i][0] - sg * ref[0], corner_uv[f][i][1] - sg * ref[1]};
+    }
+    const int a0 = seam_arc[conn.star_spoke[b]];
+    if ((a0 >= 0 ? sg * arcs[a0].sign : sg) != 1.0)
+      throw SolverError("relaxation: the seam signs around vertex " + str(y) + " do not close (a zero off the seam?)");
+  }
+  // Residual per face: sqrt(area) (grad v - J grad u) in the face's own frame, 2 rows.
+  std::vector<Eigen::Triplet<double>> mt;
+  std::vector<double> rhs;
+  int row = 0;
+  for (int f = 0; f < conn.n_faces; ++f) {
+    const auto& fv = conn.face_vertices[f];
+    if (unknown[fv[0]] < 0 && unknown[fv[1]] < 0 && unknown[fv[2]] < 0) continue;
+    const Vec3 x0 = point(mesh, fv[0]), e1 = point(mesh, fv[1]) - x0, e2 = point(mesh, fv[2]) - x0;
+    const double l1 = e1.norm();
+    const Vec3 nn = OpenMesh::cross(e1, e2);
+    const double a2 = nn.norm();
+    const Vec3 t1 = e1 / l1, t2 = OpenMesh::cross(nn / a2, t1);
+    const double p[3][2] = {{0.0, 0.0}, {l1, 0.0}, {OpenMesh::dot(e2, t1), OpenMesh::dot(e2, t2)}};
+    const double w = std::sqrt(0.5 * a2);
+    double g[3][2];
+    for (int i = 0; i < 3; ++i) {
+      // grad phi_i = rot90(p_{i+2} - p_{i+1}) / (2 A), counter-clockwise.
+      const double ex = p[(i + 2) % 3][0] - p[(i + 1) % 3][0], ey = p[(i + 2) % 3][1] - p[(i + 1) % 3][1];
+      g[i][0] = -ey / a2, g[i][1] = ex / a2;
+    }
+    // r_x = sum_i g_ix v_i + g_iy u_i,  r_y = sum_i g_iy v_i - g_ix u_i.
+    double cst[2] = {0.0, 0.0};
+    for (int i = 0; i < 3; ++i) {
+      const double cu[2] = {w * g[i][1], -w * g[i][0]};  // coefficients of u_i in r_x, r_y
+      const double cv[2] = {w * g[i][0], w * g[i][1]};   // coefficients of v_i
+      const int uk = unknown[fv[i]];
+      const Uv val = uk >= 0 ? offset[f][i] : corner_uv[f][i];
+      for (int r = 0; r < 2; ++r) {
+        cst[r] += cu[r] * val[0] + cv[r] * val[1];
+        if (uk >= 0) {
+          mt.emplace_back(row + r, 2 * uk, cu[r] * sign[f][i]);
+          mt.emplace_back(row + r, 2 * uk + 1, cv[r] * sign[f][i]);
+        }
+      }
+    }
+    rhs.push_back(-cst[0]);
+    rhs.push_back(-cst[1]);
+    row += 2;
+  }
+  Eigen::SparseMatrix<double> M(row, 2 * n);
+  M.setFromTriplets(mt.begin(), mt.end());
+  const Eigen::Map<const Eigen::VectorXd> b(rhs.data(), row);
+  const Eigen::SparseMatrix<double> Mt = M.transpose();
+  const Eigen::SparseMatrix<double> A = Mt * M;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+  if (ldlt.info() != Eigen::Success) throw SolverError("relaxation: factorisation failed");
+  const Eigen::VectorXd x = ldlt.solve(Mt * b);
+  if (ldlt.info() != Eigen::Success || !x.allFinite()) throw SolverError("relaxation: the solution is not finite");
+  for (int f = 0; f < conn.n_faces; ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int uk = unknown[conn.face_vertices[f][i]];
+      if (uk < 0) continue;
+      corner_uv[f][i] = {sign[f][i] * x[2 * uk] + offset[f][i][0], sign[f][i] * x[2 * uk + 1] + offset[f][i][1]};
+    }
+  (void)z0;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -741,25 +1071,12 @@ UvMetrics uv_metrics(const TriMesh& mesh, const Connectivity& conn,
       if (!std::isfinite(z[0]) || !std::isfinite(z[1])) throw SolverError("uv_metrics: face " + str(f) + " has a non-finite UV");
       umin = std::min(umin, z[0]), umax = std::max(umax, z[0]), vmin = std::min(vmin, z[1]), vmax = std::max(vmax, z[1]);
     }
-    const Vec3 x0 = point(mesh, fv[0]), e1 = point(mesh, fv[1]) - x0, e2 = point(mesh, fv[2]) - x0;
-    const double l1 = e1.norm();
-    const Vec3 n = OpenMesh::cross(e1, e2);
-    const double a2 = n.norm();
-    if (!(a2 > 0.0) || !(l1 > 0.0)) throw InvalidInput("uv_metrics: face " + str(f) + " is degenerate in 3D");
-    // The triangle in its own plane: p1 = (l1, 0), p2 = (px, py), py > 0.
-    const Vec3 t1 = e1 / l1, t2 = OpenMesh::cross(n / a2, t1);
-    const double px = OpenMesh::dot(e2, t1), py = OpenMesh::dot(e2, t2);
-    const double q1u = q[1][0] - q[0][0], q1v = q[1][1] - q[0][1], q2u = q[2][0] - q[0][0], q2v = q[2][1] - q[0][1];
-    // J = [q1 q2] [p1 p2]^-1, [p1 p2]^-1 = [[1/l1, -px/(l1 py)], [0, 1/py]].
-    const double a = q1u / l1, bb = (q2u - q1u * px / l1) / py;
-    const double cc = q1v / l1, d = (q2v - q1v * px / l1) / py;
-    const double dt = a * d - bb * cc, E = a * a + bb * bb + cc * cc + d * d;
-    const double sum = std::sqrt(E + 2.0 * std::abs(dt)), diff = std::sqrt(std::max(0.0, E - 2.0 * std::abs(dt)));
-    if (!(sum - diff > 0.0) || dt == 0.0) throw SolverError("uv_metrics: face " + str(f) + " is degenerate in UV");
-    K[f] = (sum + diff) / (sum - diff);
+    const Vec3 x0 = point(mesh, fv[0]), x1 = point(mesh, fv[1]), x2 = point(mesh, fv[2]);
+    double dt = 0.0;
+    if (!face_jacobian(x0, x1, x2, q, dt, K[f])) throw SolverError("uv_metrics: face " + str(f) + " is degenerate (in 3D or in UV)");
     det[f] = dt;
-    area3[f] = 0.5 * a2;
-    areauv[f] = 0.5 * std::abs(q1u * q2v - q1v * q2u);
+    area3[f] = 0.5 * OpenMesh::cross(x1 - x0, x2 - x0).norm();
+    areauv[f] = 0.5 * std::abs((q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[1][1] - q[0][1]) * (q[2][0] - q[0][0]));
     (dt > 0.0 ? positive : negative)++;
   }
   m.flipped_faces = std::min(positive, negative);
@@ -858,153 +1175,122 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
     z.position = {p[0], p[1], p[2]};
     anchored[z.vertex] = 1;
   }
+  // Face zeros: exact position by the Gergonne rule; snapped ones first (they may share a vertex
+  // with another zero: it is then a zero of higher order), then anchors by the tripod rule.
   for (size_t i = 0; i < zeros.size(); ++i) {
     ZeroPoint& z = out.zeros[i];
     if (!z.in_face) continue;
     z.face = zeros[i].id;
     z.tripod = tripod_values(conn, F, z.face);
-    if (!(std::min({z.tripod[0], z.tripod[1], z.tripod[2]}) > 0.0))
-      throw InvalidInput("zero face " + str(z.face) + " is degenerate (a tripod value is 0; all-zero face?)");
-    // Gergonne rule: barycentric (1/x_i : 1/x_j : 1/x_k).
-    const double s = 1.0 / z.tripod[0] + 1.0 / z.tripod[1] + 1.0 / z.tripod[2];
+    if (!(std::max({z.tripod[0], z.tripod[1], z.tripod[2]}) > 0.0))
+      throw InvalidInput("zero face " + str(z.face) + " is degenerate (all its values are 0)");
+    int smallest = 0;
+    for (int k = 1; k < 3; ++k)
+      if (z.tripod[k] < z.tripod[smallest]) smallest = k;
     Vec3 p(0, 0, 0);
-    int best = -1;
-    for (int k = 0; k < 3; ++k) {
-      z.barycentric[k] = (1.0 / z.tripod[k]) / s;
-      const int v = conn.face_vertices[z.face][k];
-      p += point(mesh, v) * z.barycentric[k];
-      if (!anchored[v] && (best < 0 || z.tripod[k] < z.tripod[best])) best = k;
+    if (z.tripod[smallest] <= opts.zero_snap_tolerance * Fmax) {
+      z.snapped = true;
+      z.vertex = conn.face_vertices[z.face][smallest];
+      z.barycentric = {0.0, 0.0, 0.0};
+      z.barycentric[smallest] = 1.0;
+      p = point(mesh, z.vertex);
+    } else {
+      // Gergonne rule: barycentric (1/x_i : 1/x_j : 1/x_k).
+      const double s = 1.0 / z.tripod[0] + 1.0 / z.tripod[1] + 1.0 / z.tripod[2];
+      for (int k = 0; k < 3; ++k) {
+        z.barycentric[k] = (1.0 / z.tripod[k]) / s;
+        p += point(mesh, conn.face_vertices[z.face][k]) * z.barycentric[k];
+      }
     }
-    if (best < 0) throw SolverError("zero face " + str(z.face) + ": every corner already anchors a zero");
-    z.vertex = conn.face_vertices[z.face][best];
-    anchored[z.vertex] = 1;
     z.position = {p[0], p[1], p[2]};
   }
-
-  // ---- working mesh, cut, disk ----------------------------------------------------------
-  const Working w = build_working(mesh, conn, F, out.zeros);
-  const Connectivity& wc = w.conn;
-  out.working_vertices = wc.n_vertices;
-  out.working_faces = wc.n_faces;
-  const std::vector<char> cut = cut_graph(w);
-  {
-    const CutCheck wcut = check_cut(wc, cut);
-    if (!wcut.is_disk())
-      throw SolverError("cut graph: the cut working mesh is not a disk (Euler characteristic " + str(wcut.euler_characteristic) +
-                        ", " + str(wcut.components) + " components)");
-    for (int v = 0; v < wc.n_vertices; ++v) {
-      if (!w.is_zero[v]) continue;
-      bool on = false;
-      for (int k = wc.star_begin[v]; k < wc.star_begin[v + 1]; ++k) on = on || cut[wc.star_spoke[k]];
-      if (!on) throw SolverError("cut graph: zero at working vertex " + str(v) + " is not on the cut");
-    }
+  for (const auto& z : out.zeros)
+    if (z.snapped) anchored[z.vertex] = 1;
+  for (auto& z : out.zeros) {
+    if (!z.in_face || z.snapped) continue;
+    int best = -1;
+    for (int k = 0; k < 3; ++k)
+      if (!anchored[conn.face_vertices[z.face][k]] && (best < 0 || z.tripod[k] < z.tripod[best])) best = k;
+    if (best < 0) throw SolverError("zero face " + str(z.face) + ": every corner already holds a zero");
+    z.vertex = conn.face_vertices[z.face][best];
+    anchored[z.vertex] = 1;
   }
-  const Disk disk = build_disk(wc, cut);
 
-  // ---- u ----------------------------------------------------------------------------------
+  // ---- stages 1-4, then the anchors that distort their neighbourhood least ----------------
   const double gap = 100.0 * tau + 1e-13 * Fmax;
   const double tol = opts.consistency_tolerance * Fmax;
-  const UIntegration ui = integrate_u(w, disk, cut, gap);
-  const std::vector<double>& u = ui.u;
-  for (int f = 0; f < wc.n_faces; ++f)
-    for (int i = 0; i < 3; ++i) {
-      const int e = wc.face_edges[f][i];
-      const double du = u[disk.corner[f][(i + 1) % 3]] - u[disk.corner[f][(i + 2) % 3]];
-      out.u_integration_residual = std::max(out.u_integration_residual, std::abs(std::abs(du) - w.F[e]));
-    }
-  if (out.u_integration_residual > tol)
-    throw SolverError("u integration is inconsistent: residual " + std::to_string(out.u_integration_residual / Fmax) +
-                      " of max F" + (ui.ambiguous ? " (after " + str(ui.ambiguous) + " undecided faces)" : ""));
-  out.u_integration_residual /= Fmax;
-
-  std::vector<Arc> arcs = trace_arcs(w, disk, cut);
-  out.u_transition_error = u_transitions(w, disk, u, arcs, gap);
-  if (out.u_transition_error > tol)
-    throw SolverError("u's seam transition is not constant along an arc: deviation " + std::to_string(out.u_transition_error / Fmax) + " of max F");
-  out.u_transition_error /= Fmax;
-
-  // ---- v ----------------------------------------------------------------------------------
-  const std::vector<double> v = solve_v(w, disk, u, arcs);
-  for (int d = 0; d < disk.n; ++d)
-    if (!std::isfinite(u[d]) || !std::isfinite(v[d])) throw SolverError("natural coordinates are not finite");
+  Stages st = run_stages(mesh, conn, F, out.zeros, gap, tol, Fmax);
+  {
+    // Two sweeps of a greedy choice, each zero against the others' current anchors.
+    std::vector<int> which;
+    std::vector<std::pair<int, int>> face_anchor;
+    for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i)
+      if (out.zeros[i].in_face && !out.zeros[i].snapped) {
+        which.push_back(i);
+        face_anchor.push_back({out.zeros[i].face, out.zeros[i].vertex});
+      }
+    bool changed = false;
+    for (int sweep = 0; sweep < 2; ++sweep)
+      for (int i = 0; i < static_cast<int>(which.size()); ++i) {
+        ZeroPoint& zp = out.zeros[which[i]];
+        int best = zp.vertex;
+        auto best_score = anchor_score(mesh, conn, st, face_anchor, i, zp.vertex);
+        for (int x : conn.face_vertices[zp.face]) {
+          if (x == zp.vertex || anchored[x]) continue;
+          const auto score = anchor_score(mesh, conn, st, face_anchor, i, x);
+          if (score < best_score) best_score = score, best = x;
+        }
+        if (best != zp.vertex) {
+          anchored[zp.vertex] = 0;
+          anchored[best] = 1;
+          zp.vertex = best;
+          face_anchor[i].second = best;
+          changed = true;
+        }
+      }
+    // The working mesh is the same; only the tripod edge on the cut changes, so u and v are
+    // the same functions in other charts.
+    if (changed) st = run_stages(mesh, conn, F, out.zeros, gap, tol, Fmax);
+  }
+  const Working& w = st.w;
+  const Connectivity& wc = w.conn;
+  const Disk& disk = st.disk;
+  const std::vector<Uv>& z = st.z;
+  const std::vector<Arc>& arcs = st.arcs;
+  out.working_vertices = wc.n_vertices;
+  out.working_faces = wc.n_faces;
+  out.u_integration_residual = st.u_residual / Fmax;
+  out.u_transition_error = st.u_transition / Fmax;
 
   // ---- output on the input mesh -------------------------------------------------------------
   // Anchor corners take the zero's UV, carried chart to chart around the anchor.
-  std::vector<Uv> z(disk.n);
-  for (int d = 0; d < disk.n; ++d) z[d] = {u[d], v[d]};
-  std::vector<int> arc_of_wedge_edge(wc.n_edges, -1);
-  for (size_t a = 0; a < arcs.size(); ++a)
-    for (int e : arcs[a].edges) arc_of_wedge_edge[e] = static_cast<int>(a);
   std::vector<char> has_anchor_value(disk.n, 0);
   std::vector<Uv> anchor_value(disk.n);
-  double uv_scale = 0.0;
-  {
-    double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-    double hi[2] = {-lo[0], -lo[1]};
-    for (const Uv& q : z)
-      for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], q[k]), hi[k] = std::max(hi[k], q[k]);
-    uv_scale = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
-  }
   for (auto& zp : out.zeros) {
-    if (!zp.in_face) {
+    if (!zp.in_face || zp.snapped) {
       const int f = wc.star_face[wc.star_begin[zp.vertex]];
       zp.uv = z[disk.corner[f][corner_of(wc, f, zp.vertex)]];
       continue;
     }
-    const int p = w.tripod_of_face[zp.face], m = zp.vertex;
-    const int fp = wc.star_face[wc.star_begin[p]];
-    const Uv P = z[disk.corner[fp][corner_of(wc, fp, p)]];
-    zp.uv = P;
-    const int b = wc.star_begin[m], n = wc.valence(m);
-    int k0 = -1;
-    for (int k = 0; k < n; ++k)
-      if (wc.star_nbr[b + k] == p) k0 = k;
-    if (k0 < 0) throw SolverError("anchor " + str(m) + " is not next to its tripod vertex");
-    Uv value = P;
-    int prev = disk.corner[wc.star_face[b + k0]][corner_of(wc, wc.star_face[b + k0], m)];
-    has_anchor_value[prev] = 1;
-    anchor_value[prev] = value;
-    for (int j = 1; j <= n; ++j) {
-      const int k = (k0 + j) % n;
-      const int f = wc.star_face[b + (j == n ? k0 : k)];
-      const int d = disk.corner[f][corner_of(wc, f, m)];
-      const int e = wc.star_spoke[b + k];
-      if (d != prev) {
-        // Crossing cut spoke e from chart `prev` to chart `d`: uv_d = s uv_prev + c exactly.
-        const int a = arc_of_wedge_edge[e];
-        if (a < 0) throw SolverError("anchor " + str(m) + ": cut spoke without an arc");
-        const double s = arcs[a].sign;
-        value = {z[d][0] + s * (value[0] - z[prev][0]), z[d][1] + s * (value[1] - z[prev][1])};
-        if (j == n) {
-          const double err = std::hypot(value[0] - P[0], value[1] - P[1]);
-          if (err > 1e-6 * uv_scale) throw SolverError("anchor " + str(m) + ": transitions around it do not fix its zero");
-          break;
-        }
-        has_anchor_value[d] = 1;
-        anchor_value[d] = value;
-        prev = d;
-      }
-      if (j == n) break;
+    const int p = w.tripod_of_face[zp.face];
+    zp.uv = tripod_uv(st, p);
+    std::vector<std::pair<int, Uv>> values;
+    if (!transport(st, zp.vertex, p, zp.uv, values))
+      throw SolverError("anchor " + str(zp.vertex) + ": the seam transitions around it do not fix its zero");
+    for (const auto& [d, val] : values) {
+      has_anchor_value[d] = 1;
+      anchor_value[d] = val;
     }
   }
 
   out.corner_uv.resize(conn.n_faces);
   for (int f = 0; f < conn.n_faces; ++f) {
     const int p = w.tripod_of_face[f];
-    int anchor = -1, sub = f;
-    if (p >= 0) {
-      anchor = w.anchor[p];
-      // The sub-triangle opposite the anchor holds the other two corners.
-      for (int k = wc.star_begin[p]; k < wc.star_begin[p + 1]; ++k) {
-        const int g = wc.star_face[k];
-        if (corner_of(wc, g, anchor) < 0) sub = g;
-      }
-    }
+    const int anchor = p >= 0 ? w.anchor[p] : -1, sub = source_face(w, f);
     for (int i = 0; i < 3; ++i) {
       const int x = conn.face_vertices[f][i];
       if (x == anchor) {
-        const int fp = wc.star_face[wc.star_begin[p]];
-        out.corner_uv[f][i] = z[disk.corner[fp][corner_of(wc, fp, p)]];
+        out.corner_uv[f][i] = tripod_uv(st, p);
         continue;
       }
       const int ci = corner_of(wc, sub, x);
@@ -1015,7 +1301,7 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
         out.anchor_shift_max = std::max(out.anchor_shift_max, std::hypot(anchor_value[d][0] - z[d][0], anchor_value[d][1] - z[d][1]));
     }
   }
-  out.anchor_shift_max /= uv_scale;
+  out.anchor_shift_max /= st.uv_scale;
 
   // Seam: working cut edges that are input edges (the tripod edges p - m drop out).
   out.seam_arc_of_edge.assign(conn.n_edges, -1);
@@ -1044,6 +1330,17 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
   out.cut_euler_characteristic = out.cut.euler_characteristic;
   out.cut_connected = out.cut.components == 1;
   if (!out.cut.is_disk()) throw SolverError("the seam does not cut the input mesh into a disk");
+
+  // ---- conformal relaxation around the anchors ------------------------------------------
+  {
+    std::vector<char> fixed(conn.n_vertices, 0);
+    std::vector<int> anchors;
+    for (const auto& zp : out.zeros) {
+      fixed[zp.vertex] = 1;
+      if (zp.in_face && !zp.snapped) anchors.push_back(zp.vertex);
+    }
+    relax_anchors(mesh, conn, fixed, anchors, out.seam_arc_of_edge, out.seam_arcs, opts.anchor_relax_rings, out.corner_uv);
+  }
 
   // ---- metrics, with the orientation that makes most faces positive -----------------------
   out.metrics = uv_metrics(mesh, conn, out.corner_uv, out.seam_arcs);

@@ -60,6 +60,11 @@ struct NaturalCoordsOptions {
   VMethod v_method = VMethod::Lsq;
   double consistency_tolerance = 1e-7;  ///< SolverError above this residual of the u integration or
                                         ///< of a seam transition, relative to max F
+  double zero_snap_tolerance = 1e-9;  ///< a zero face whose smallest tripod value is below this
+                                      ///< (relative to max F) is a zero at that corner: F is only
+                                      ///< that accurate, and splitting it would give a sliver
+  int anchor_relax_rings = 2;  ///< conformal relaxation of the UVs within this many rings of each
+                               ///< face zero's anchor (0: none, the natural coordinates as they are)
 };
 
 /// Quality of a UV map on a mesh (ALGORITHM.md Sec. 6).  K = s1 / s2 of each face's Jacobian
@@ -89,7 +94,10 @@ struct SeamArc {
 struct ZeroPoint {
   bool in_face = false;  ///< a zero face (split by the tripod rule) rather than a zero vertex
   int face = -1;         ///< input face (in_face), else -1
-  int vertex = -1;       ///< input vertex the seam uses for it: the zero itself, or the face's anchor
+  int vertex = -1;       ///< input vertex the seam uses for it: the zero itself, the face's anchor,
+                         ///< or (snapped) the corner it sits at
+  bool snapped = false;  ///< in_face, but a tripod value is below zero_snap_tolerance: treated as a
+                         ///< zero at corner `vertex` (the face is not split)
   int index = -1;        ///< -1 simple zero, -2 double zero, ...
   std::array<double, 3> barycentric{1.0, 0.0, 0.0};  ///< in_face: Gergonne rule, in corner order
                                                      ///< of conn.face_vertices[face]; else unused
