@@ -39,27 +39,7 @@ std::string label(const std::string& arg) {
 }
 
 std::vector<std::vector<Loop>> configurations(const LoadedMesh& m, int how_many, unsigned seed) {
-  const auto c = build_connectivity(m.mesh);
-  const auto cand = candidate_loops(m.mesh, c);
-  const int g = m.report.genus, max_count = g == 1 ? 1 : 3 * g - 3;
-  std::mt19937 rng(seed);
-  std::set<std::vector<std::vector<int>>> seen;
-  std::vector<std::vector<Loop>> out;
-  for (int attempt = 0; attempt < 30 * how_many && static_cast<int>(out.size()) < how_many; ++attempt) {
-    std::vector<int> order(cand.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    if (attempt > 0) std::shuffle(order.begin(), order.end(), rng);
-    const int count = 1 + attempt % max_count;
-    auto loops = greedy_admissible(c, g, cand, order, count);
-    if (static_cast<int>(loops.size()) != count) continue;
-    std::vector<std::vector<int>> key;
-    for (const auto& L : loops) key.push_back(L.vertices);
-    std::sort(key.begin(), key.end());
-    if (!seen.insert(key).second) continue;
-    for (size_t i = 0; i < loops.size(); ++i) loops[i].weight = 1.0 + 0.5 * static_cast<double>(i);
-    out.push_back(loops);
-  }
-  return out;
+  return admissible_configurations(m.mesh, build_connectivity(m.mesh), m.report.genus, how_many, seed);
 }
 
 FoliateResult run(const LoadedMesh& m, const std::vector<Loop>& loops, DiffusionMethod method, double tol, long long cap) {

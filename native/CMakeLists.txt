@@ -9,6 +9,7 @@ add_library(hqd
   src/loops.cpp
   src/loop_search.cpp
   src/foliation.cpp
+  src/graph_search.cpp
   src/diffusion.cpp
   src/pipeline.cpp
   src/generate.cpp

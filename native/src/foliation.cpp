@@ -1,9 +1,10 @@
 #include "hqd/foliation.h"
 
+#include "graph_search.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 
 namespace hqd {
 
@@ -188,49 +189,14 @@ void apply_move(const Connectivity& c, std::vector<double>& F, int v, const Whit
 
 double odd_path_measure(const Connectivity& c, const std::vector<double>& F, const std::vector<int>& odd_edges) {
   std::vector<char> odd(c.n_edges, 0);
+  for (int e : odd_edges) odd[e] ^= 1;
+  // Every such path passes through an endpoint of an odd edge.
   std::vector<int> roots;
-  for (int e : odd_edges) {
-    odd[e] ^= 1;
-  }
   for (int e = 0; e < c.n_edges; ++e)
     if (odd[e]) roots.push_back(c.edge_vertices[e][0]);
   std::sort(roots.begin(), roots.end());
   roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
-
-  const double inf = std::numeric_limits<double>::infinity();
-  double best = inf;
-  std::vector<double> dist(2 * c.n_vertices, inf);
-  std::vector<int> touched;
-  using Item = std::pair<double, int>;
-  for (int r : roots) {
-    for (int t : touched) dist[t] = inf;
-    touched.clear();
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
-    dist[2 * r] = 0.0;
-    touched.push_back(2 * r);
-    pq.push({0.0, 2 * r});
-    while (!pq.empty()) {
-      auto [d, node] = pq.top();
-      pq.pop();
-      if (d > dist[node] || d >= best) continue;
-      if (node == 2 * r + 1) {
-        best = d;
-        break;
-      }
-      const int v = node / 2, parity = node % 2;
-      for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
-        const int e = c.star_spoke[k];
-        const int next = 2 * c.star_nbr[k] + (parity ^ odd[e]);
-        const double nd = d + F[e];
-        if (nd < dist[next]) {
-          if (dist[next] == inf) touched.push_back(next);
-          dist[next] = nd;
-          pq.push({nd, next});
-        }
-      }
-    }
-  }
-  return best;
+  return detail::shortest_odd_walk(c, F, odd, roots, {}, false, false).length;
 }
 
 }  // namespace hqd

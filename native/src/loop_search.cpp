@@ -2,10 +2,14 @@
 
 #include "hqd/errors.h"
 
+#include "graph_search.h"
+
 #include <algorithm>
 #include <limits>
 #include <numeric>
 #include <queue>
+#include <random>
+#include <set>
 
 namespace hqd {
 namespace {
@@ -43,21 +47,6 @@ ShortestPaths dijkstra(const Connectivity& c, const std::vector<double>& len, in
   return sp;
 }
 
-struct DisjointSets {
-  std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  bool unite(int a, int b) {
-    a = find(a), b = find(b);
-    if (a == b) return false;
-    parent[a] = b;
-    return true;
-  }
-};
-
 }  // namespace
 
 std::vector<std::vector<int>> candidate_loops(const TriMesh& mesh, const Connectivity& c, const LoopSearchOptions& opts) {
@@ -88,7 +77,7 @@ std::vector<std::vector<int>> candidate_loops(const TriMesh& mesh, const Connect
       if (!in_tree[e]) rest.push_back(e);
     auto loop_length = [&](int e) { return sp.dist[c.edge_vertices[e][0]] + sp.dist[c.edge_vertices[e][1]] + len[e]; };
     std::stable_sort(rest.begin(), rest.end(), [&](int a, int b) { return loop_length(a) > loop_length(b); });
-    DisjointSets dual(c.n_faces);
+    detail::DisjointSets dual(c.n_faces);
     std::vector<int> generators;
     for (int e : rest)
       if (!dual.unite(c.edge_faces[e][0], c.edge_faces[e][1])) generators.push_back(e);
@@ -121,6 +110,30 @@ std::vector<Loop> greedy_admissible(const Connectivity& c, int genus, const std:
     }
   }
   return kept;
+}
+
+std::vector<std::vector<Loop>> admissible_configurations(const TriMesh& mesh, const Connectivity& c, int genus,
+                                                         int how_many, unsigned seed) {
+  const auto candidates = candidate_loops(mesh, c);
+  std::mt19937 rng(seed);
+  std::vector<std::vector<Loop>> out;
+  std::set<std::vector<std::vector<int>>> seen;
+  const int max_count = genus == 1 ? 1 : 3 * genus - 3;
+  for (int attempt = 0; attempt < 20 * how_many && static_cast<int>(out.size()) < how_many; ++attempt) {
+    std::vector<int> order(candidates.size());
+    std::iota(order.begin(), order.end(), 0);
+    if (attempt > 0) std::shuffle(order.begin(), order.end(), rng);
+    const int count = 1 + attempt % max_count;
+    auto loops = greedy_admissible(c, genus, candidates, order, count, 1.0);
+    if (static_cast<int>(loops.size()) != count) continue;
+    std::vector<std::vector<int>> key;
+    for (const auto& L : loops) key.push_back(L.vertices);
+    std::sort(key.begin(), key.end());
+    if (!seen.insert(key).second) continue;
+    for (size_t i = 0; i < loops.size(); ++i) loops[i].weight = 1.0 + 0.5 * static_cast<double>(i);
+    out.push_back(std::move(loops));
+  }
+  return out;
 }
 
 double loop_length(const TriMesh& mesh, const std::vector<int>& cycle) {
@@ -177,58 +190,6 @@ std::vector<Loop> handle_loops_from(const TriMesh& mesh, const Connectivity& c, 
   return kept;
 }
 
-// Shortest closed walk through a vertex of `through` that uses the edges in `odd` an odd number
-// of times and avoids the vertices in `blocked`; empty if none.
-std::vector<int> shortest_odd_cycle(const Connectivity& c, const std::vector<double>& len, const std::vector<char>& odd,
-                                    const std::vector<int>& through, const std::vector<char>& blocked) {
-  const double inf = std::numeric_limits<double>::infinity();
-  double best = inf;
-  std::vector<int> best_cycle;
-  std::vector<double> dist(2 * c.n_vertices, inf);
-  std::vector<int> parent(2 * c.n_vertices, -1), touched;
-  using Item = std::pair<double, int>;
-  for (int r : through) {
-    if (blocked[r]) continue;
-    for (int t : touched) dist[t] = inf, parent[t] = -1;
-    touched.clear();
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
-    dist[2 * r] = 0.0;
-    touched.push_back(2 * r);
-    pq.push({0.0, 2 * r});
-    while (!pq.empty()) {
-      auto [d, node] = pq.top();
-      pq.pop();
-      if (d > dist[node] || d >= best) continue;
-      if (node == 2 * r + 1) {
-        std::vector<int> cycle;
-        for (int x = node; x != 2 * r; x = parent[x]) cycle.push_back(x / 2);
-        std::reverse(cycle.begin(), cycle.end());  // ends at r
-        std::vector<int> sorted = cycle;
-        std::sort(sorted.begin(), sorted.end());
-        if (std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end() && cycle.size() >= 3) {
-          best = d;
-          best_cycle = cycle;
-        }
-        break;
-      }
-      const int v = node / 2, parity = node % 2;
-      for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
-        const int u = c.star_nbr[k], e = c.star_spoke[k];
-        if (blocked[u]) continue;
-        const int next = 2 * u + (parity ^ odd[e]);
-        const double nd = d + len[e];
-        if (nd < dist[next]) {
-          if (dist[next] == inf) touched.push_back(next);
-          dist[next] = nd;
-          parent[next] = node;
-          pq.push({nd, next});
-        }
-      }
-    }
-  }
-  return best_cycle;
-}
-
 // Tunnels for the given handles; `keep_apart` also blocks the rings around earlier tunnels so
 // their strips stay disjoint.  Empty if some handle has no tunnel.
 std::vector<Loop> tunnel_loops_for(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
@@ -263,7 +224,7 @@ std::vector<Loop> tunnel_loops_for(const TriMesh& mesh, const Connectivity& c, i
     for (int j = 0; j < genus; ++j)
       if (j != i)
         for (int v : handles[j].vertices) blocked[v] = 1;
-    auto cycle = shortest_odd_cycle(c, len, odd, handles[i].vertices, blocked);
+    auto cycle = detail::shortest_odd_walk(c, len, odd, handles[i].vertices, blocked, true, true).vertices;
     if (cycle.empty()) return {};
     for (int v : cycle) {
       used[v] = 1;

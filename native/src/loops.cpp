@@ -2,6 +2,8 @@
 
 #include "hqd/errors.h"
 
+#include "graph_search.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -16,15 +18,6 @@ namespace {
 
 std::string loop_name(size_t i) { return "loop " + std::to_string(i); }
 
-struct DisjointSets {
-  std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) { parent[find(a)] = find(b); }
-};
 
 // Star position at v of the spoke towards w, or -1.
 int star_position(const Connectivity& c, int v, int w) {
@@ -149,7 +142,7 @@ std::vector<CutPiece> cut_pieces(const Connectivity& c, const std::vector<Loop>&
     }
   }
   // Faces joined across non-loop edges; per piece (by root face) V, E, F and boundary sides.
-  DisjointSets pieces(c.n_faces);
+  detail::DisjointSets pieces(c.n_faces);
   for (int e = 0; e < c.n_edges; ++e)
     if (!loop_edge[e]) pieces.unite(c.edge_faces[e][0], c.edge_faces[e][1]);
   std::map<int, long long> V, E, F;

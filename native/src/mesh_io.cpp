@@ -2,6 +2,8 @@
 
 #include "hqd/errors.h"
 
+#include "graph_search.h"
+
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/importer/ImporterT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
@@ -36,15 +38,6 @@ class SoupImporter : public OpenMesh::IO::ImporterT<TriMesh> {
   MeshSoup& soup_;
 };
 
-struct DisjointSets {
-  std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) { parent[find(a)] = find(b); }
-};
 
 struct Silence {
   Silence() {
@@ -190,7 +183,7 @@ MeshReport check_soup(const MeshSoup& soup) {
   }
   r.edges = static_cast<int>(edges.size());
 
-  DisjointSets boundary_sets(nv);
+  detail::DisjointSets boundary_sets(nv);
   std::vector<char> on_boundary(nv, 0);
   for (const auto& [k, use] : edges) {
     const int a = static_cast<int>(k / nv), b = static_cast<int>(k % nv);
@@ -224,7 +217,7 @@ MeshReport check_soup(const MeshSoup& soup) {
   }
   {
     // Components by vertex connectivity, so a bow-tie is one (non-manifold) component.
-    DisjointSets vertex_sets(nv);
+    detail::DisjointSets vertex_sets(nv);
     std::vector<char> used(nv, 0);
     for (int f = 0; f < r.faces; ++f)
       if (good[f]) {
@@ -249,7 +242,7 @@ MeshReport check_soup(const MeshSoup& soup) {
   for (int v = 0; v < nv; ++v) {
     const auto& fs = vertex_faces[v];
     if (fs.size() < 2) continue;
-    DisjointSets fan(static_cast<int>(fs.size()));
+    detail::DisjointSets fan(static_cast<int>(fs.size()));
     std::map<int, int> first_at_other;  // other endpoint -> local face index
     for (size_t i = 0; i < fs.size(); ++i) {
       for (int o : soup.triangles[fs[i]]) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <set>
 
 namespace hqd::test {
 
@@ -36,27 +35,7 @@ std::vector<double> random_metric_foliation(const Connectivity& c, std::mt19937&
 
 std::vector<std::vector<Loop>> loop_configurations(const TriMesh& mesh, const Connectivity& c, int genus,
                                                    int how_many, unsigned seed) {
-  const auto candidates = candidate_loops(mesh, c);
-  std::mt19937 rng(seed);
-  std::vector<std::vector<Loop>> out;
-  std::set<std::vector<std::vector<int>>> seen;
-  const int max_count = genus == 1 ? 1 : 3 * genus - 3;
-  for (int attempt = 0; attempt < 20 * how_many && static_cast<int>(out.size()) < how_many; ++attempt) {
-    std::vector<int> order(candidates.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    if (attempt > 0) std::shuffle(order.begin(), order.end(), rng);
-    const int count = 1 + attempt % max_count;
-    auto loops = greedy_admissible(c, genus, candidates, order, count, 1.0);
-    if (static_cast<int>(loops.size()) != count) continue;
-    std::vector<std::vector<int>> key;
-    for (const auto& L : loops) key.push_back(L.vertices);
-    std::sort(key.begin(), key.end());
-    if (!seen.insert(key).second) continue;
-    // Varied weights, as a user would set them.
-    for (size_t i = 0; i < loops.size(); ++i) loops[i].weight = 1.0 + 0.5 * static_cast<double>(i);
-    out.push_back(std::move(loops));
-  }
-  return out;
+  return admissible_configurations(mesh, c, genus, how_many, seed);
 }
 
 }  // namespace hqd::test

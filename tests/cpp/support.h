@@ -1,6 +1,7 @@
 // Helpers shared by the C++ tests: meshes built in code, shared-mesh lookup, loop sets.
 #pragma once
 
+#include "hqd/errors.h"
 #include "hqd/loop_search.h"
 #include "hqd/mesh_io.h"
 #include "hqd/pipeline.h"
@@ -27,7 +28,18 @@ Loop torus_meridian(int nu, int nv, int i0, double weight = 1.0);
 /// triangle inequality holds; many faces are zero faces).
 std::vector<double> random_metric_foliation(const Connectivity& c, std::mt19937& rng);
 
-/// Admissible loop sets found by candidate_loops + greedy_admissible with shuffled orders.
+/// The message of the hqd::Error that fn throws, or "" if it throws none.
+template <class Fn>
+std::string error_of(Fn fn) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// admissible_configurations (loop_search.h).
 std::vector<std::vector<Loop>> loop_configurations(const TriMesh& mesh, const Connectivity& c, int genus,
                                                    int how_many, unsigned seed);
 

@@ -8,15 +8,7 @@ using namespace hqd;
 
 namespace {
 
-template <class Fn>
-std::string error_of(Fn fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 struct Torus {
   int nu = 16, nv = 8;

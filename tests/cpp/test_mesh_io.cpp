@@ -24,15 +24,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
   return path.string();
 }
 
-template <class Fn>
-std::string error_of(Fn fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 }  // namespace
 

@@ -42,6 +42,12 @@ struct AutoLoopOptions {
 /// \throw TopologyError if the candidates do not contain such a system (it names the mode).
 std::vector<Loop> automatic_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& opts = {});
 
+/// Up to `how_many` distinct admissible loop sets of 1 .. 3g - 3 loops (cycling through the
+/// sizes), from candidate_loops taken in shuffled orders (deterministic for a given seed).  The
+/// i-th loop of a set gets weight 1 + 0.5 i.  For tests and benchmarks over many configurations.
+std::vector<std::vector<Loop>> admissible_configurations(const TriMesh& mesh, const Connectivity& c, int genus,
+                                                         int how_many, unsigned seed);
+
 /// Geometric length of a vertex cycle.
 double loop_length(const TriMesh& mesh, const std::vector<int>& cycle);
 
