@@ -52,6 +52,12 @@ TEST_P(Configurations, ThreeStepIsPoleFreeAndGtpStaysValid) {
     EXPECT_EQ(r.singularities.index_sum, 4 - 4 * g);
     EXPECT_EQ(r.singularities.invalid_faces, 0);
     EXPECT_TRUE(r.diffusion.converged) << "max step " << r.diffusion.max_gradient;
+    // Class test (ALGORITHM.md Sec. 3): with one loop, crossing it once still costs its weight.
+    // (With several loops the edge-path minimum is only an upper bound of the transverse
+    // measure on the harmonic foliation: docs/algorithm-notes.md Sec. 4.)
+    if (loops.size() == 1)
+      EXPECT_NEAR(odd_path_measure(r.conn, r.diffusion.values, r.loops[0].rungs), loops[0].weight, 1e-6 * loops[0].weight)
+          << GetParam().name;
 
     o.diffusion.method = DiffusionMethod::Gtp;
     const auto b = foliate(mesh, loaded->report, loops, o);
