@@ -14,6 +14,7 @@ add_library(hqd
   src/pipeline.cpp
   src/generate.cpp
   src/uv_output.cpp
+  src/natural_coords.cpp
 )
 target_include_directories(hqd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hqd PUBLIC OpenMeshCore Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json)

@@ -5,6 +5,8 @@
 //   hqd loops MESH [--mode handles|tunnels|greedy] [--count K] [--out LOOPS.json]
 //   hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels] [--diffusion three-step|gtp] [--tol T] [--max-moves N]
 //               [--report REPORT.json] [--foliation-out F.json] [--quiet]
+//   hqd param MESH --loops LOOPS.json|auto[:MODE] --out OUT.obj [--v-method lsq|dual] [...foliate options]
+//               [--report REPORT.json] [--uv-svg LAYOUT.svg]
 //
 // Exit codes: 0 ok, 2 bad input (one line "error: ..." on stderr), 1 internal error.
 #include "report.h"
@@ -12,6 +14,8 @@
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
+#include "hqd/natural_coords.h"
+#include "hqd/uv_output.h"
 #include "hqd/pipeline.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -37,7 +41,9 @@ const char* kUsage =
     "  hqd loops MESH [--mode handles|tunnels|greedy] [--count K] [--out LOOPS.json]\n"
     "  hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels] [--diffusion three-step|gtp] [--tol T]\n"
     "              [--max-moves N]\n"
-    "              [--report REPORT.json] [--foliation-out F.json] [--quiet]\n";
+    "              [--report REPORT.json] [--foliation-out F.json] [--quiet]\n"
+    "  hqd param MESH --loops LOOPS.json|auto[:MODE] --out OUT.obj [--v-method lsq|dual]\n"
+    "              [--diffusion three-step|gtp] [--tol T] [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]\n";
 
 struct Args {
   std::vector<std::string> positional;
@@ -159,23 +165,31 @@ int cmd_loops(int argc, char** argv) {
   return 0;
 }
 
-int cmd_foliate(int argc, char** argv) {
-  Args a = parse(argc, argv, {"quiet"}, {"loops", "diffusion", "tol", "max-moves", "report", "foliation-out"});
+struct FoliateRun {
+  hqd::LoadedMesh loaded;
+  hqd::FoliateResult result;
+  std::string method;
+  bool quiet = false;
+};
+
+// Parses the options shared by foliate and param, loads the mesh and loops, runs the diffusion.
+FoliateRun run_foliate(const Args& a) {
+  FoliateRun run;
   const std::string mesh_path = one_mesh(a);
-  if (!a.has("loops")) throw hqd::InvalidInput("foliate needs --loops LOOPS.json");
+  if (!a.has("loops")) throw hqd::InvalidInput("--loops LOOPS.json (or --loops auto) is required");
   hqd::FoliateOptions o;
-  const std::string method = a.get("diffusion", "three-step");
-  if (method == "three-step") o.diffusion.method = hqd::DiffusionMethod::ThreeStep;
-  else if (method == "gtp") o.diffusion.method = hqd::DiffusionMethod::Gtp;
-  else throw hqd::InvalidInput("--diffusion must be three-step or gtp, got '" + method + "'");
+  run.method = a.get("diffusion", "three-step");
+  if (run.method == "three-step") o.diffusion.method = hqd::DiffusionMethod::ThreeStep;
+  else if (run.method == "gtp") o.diffusion.method = hqd::DiffusionMethod::Gtp;
+  else throw hqd::InvalidInput("--diffusion must be three-step or gtp, got '" + run.method + "'");
   if (a.has("tol")) {
     o.diffusion.tolerance = to_double(a.get("tol"), "--tol");
     if (!(o.diffusion.tolerance > 0.0)) throw hqd::InvalidInput("--tol must be positive");
   }
   if (a.has("max-moves")) o.diffusion.max_moves = to_int(a.get("max-moves"), "--max-moves");
-  const bool quiet = a.has("quiet");
+  run.quiet = a.has("quiet");
   const bool tty = isatty(2);
-  if (!quiet) {
+  if (!run.quiet) {
     // At most five updates a second on a terminal (one line, redrawn), one every 5 s in a log.
     auto last = std::make_shared<std::chrono::steady_clock::time_point>();
     o.diffusion.progress = [tty, last](const hqd::Progress& p) {
@@ -187,22 +201,67 @@ int cmd_foliate(int argc, char** argv) {
       return true;
     };
   }
-  const auto loaded = hqd::load_mesh(mesh_path);
+  run.loaded = hqd::load_mesh(mesh_path);
   // --loops auto[:handles|tunnels] finds them; anything else is a loops file.
   const std::string loops_arg = a.get("loops");
   const auto loops = loops_arg.rfind("auto", 0) == 0
-                         ? find_loops(loaded, loops_arg.size() > 5 ? loops_arg.substr(5) : "handles", 1)
+                         ? find_loops(run.loaded, loops_arg.size() > 5 ? loops_arg.substr(5) : "handles", 1)
                          : hqd::read_loops_file(loops_arg);
-  const auto r = hqd::foliate(loaded.mesh, loaded.report, loops, o);
-  if (!quiet && tty) std::fprintf(stderr, "\n");
-  const auto report = hqd::cli::foliate_report_json(loaded.mesh, loaded.report, r, method);
-  if (a.has("report")) write_json(report, a.get("report"));
-  if (a.has("foliation-out")) write_json(hqd::cli::foliation_values_json(r), a.get("foliation-out"));
+  run.result = hqd::foliate(run.loaded.mesh, run.loaded.report, loops, o);
+  if (!run.quiet && tty) std::fprintf(stderr, "\n");
+  return run;
+}
+
+void print_summary(const FoliateRun& run) {
+  const auto& r = run.result;
   const auto& s = r.singularities;
-  std::cout << "genus " << loaded.report.genus << ", " << loaded.report.vertices << " vertices, " << r.loops.size()
-            << " loops, " << method << ": energy " << r.diffusion.energy << ", " << r.diffusion.moves << " moves, "
+  std::cout << "genus " << run.loaded.report.genus << ", " << run.loaded.report.vertices << " vertices, " << r.loops.size()
+            << " loops, " << run.method << ": energy " << r.diffusion.energy << ", " << r.diffusion.moves << " moves, "
             << (r.diffusion.converged ? "converged" : "NOT converged") << ", " << s.zeros.size() << " zeros, "
             << s.poles.size() << " poles, index sum " << s.index_sum << ", " << r.seconds_total << " s\n";
+}
+
+int cmd_foliate(int argc, char** argv) {
+  Args a = parse(argc, argv, {"quiet"}, {"loops", "diffusion", "tol", "max-moves", "report", "foliation-out"});
+  const auto run = run_foliate(a);
+  const auto report = hqd::cli::foliate_report_json(run.loaded.mesh, run.loaded.report, run.result, run.method);
+  if (a.has("report")) write_json(report, a.get("report"));
+  if (a.has("foliation-out")) write_json(hqd::cli::foliation_values_json(run.result), a.get("foliation-out"));
+  print_summary(run);
+  for (const auto& w : run.result.warnings) std::cerr << "warning: " << w << "\n";
+  return 0;
+}
+
+int cmd_param(int argc, char** argv) {
+  Args a = parse(argc, argv, {"quiet"},
+                 {"loops", "diffusion", "tol", "max-moves", "v-method", "out", "report", "uv-svg"});
+  if (!a.has("out")) throw hqd::InvalidInput("param needs --out OUT.obj");
+  hqd::NaturalCoordsOptions no;
+  const std::string vm = a.get("v-method", "lsq");
+  if (vm == "lsq") no.v_method = hqd::VMethod::Lsq;
+  else if (vm == "dual") no.v_method = hqd::VMethod::Dual;
+  else throw hqd::InvalidInput("--v-method must be lsq or dual, got '" + vm + "'");
+  const auto run = run_foliate(a);
+  const auto& r = run.result;
+  if (!r.singularities.poles.empty())
+    throw hqd::SolverError(std::to_string(r.singularities.poles.size()) +
+                           " poles remain: the foliation is not harmonic, no natural coordinates");
+  const auto nc = hqd::natural_coordinates(run.loaded.mesh, r.conn, r.diffusion.values, r.singularities.zeros, r.tau, no);
+  hqd::write_obj_with_uvs(a.get("out"), run.loaded.mesh, nc.corner_uv);
+  if (a.has("uv-svg")) {
+    hqd::SvgOptions so;
+    so.seam_edges = nc.seam_edges;
+    for (const auto& z : nc.zeros) so.zero_vertices.push_back(z.vertex);
+    hqd::write_uv_svg(a.get("uv-svg"), r.conn, nc.corner_uv, so);
+  }
+  auto report = hqd::cli::foliate_report_json(run.loaded.mesh, run.loaded.report, r, run.method);
+  report["uv"] = hqd::cli::uv_report_json(nc, vm);
+  if (a.has("report")) write_json(report, a.get("report"));
+  print_summary(run);
+  const auto& m = nc.metrics;
+  std::cout << "uv (" << vm << "): qc mean " << m.qc_mean << ", p95 " << m.qc_p95 << ", max " << m.qc_max << ", "
+            << m.flipped_faces << " flipped, " << m.seam_edges << " seam edges, seam transition error "
+            << m.seam_transition_error_max << "; wrote " << a.get("out") << "\n";
   for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
   return 0;
 }
@@ -223,6 +282,7 @@ int main(int argc, char** argv) {
     if (cmd == "generate") return cmd_generate(argc, argv);
     if (cmd == "loops") return cmd_loops(argc, argv);
     if (cmd == "foliate") return cmd_foliate(argc, argv);
+    if (cmd == "param") return cmd_param(argc, argv);
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
       std::cout << kUsage;
       return 0;
@@ -235,6 +295,9 @@ int main(int argc, char** argv) {
   } catch (const hqd::TopologyError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
+  } catch (const hqd::SolverError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
   } catch (const hqd::Cancelled& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -65,4 +65,27 @@ nlohmann::json foliation_values_json(const FoliateResult& r) {
   return {{"edges", edges}, {"values", r.diffusion.values}};
 }
 
+nlohmann::json uv_report_json(const NaturalCoordsResult& nc, const std::string& v_method) {
+  const auto& m = nc.metrics;
+  nlohmann::json zeros = nlohmann::json::array();
+  for (const auto& z : nc.zeros)
+    zeros.push_back({{"output_vertex", z.vertex},
+                     {"element", z.in_face ? "face" : "vertex"},
+                     {"face", z.face},
+                     {"index", z.index},
+                     {"position", z.position},
+                     {"uv", z.uv}});
+  return {{"v_method", v_method},
+          {"qc_mean", m.qc_mean},
+          {"qc_p95", m.qc_p95},
+          {"qc_max", m.qc_max},
+          {"flipped_faces", m.flipped_faces},
+          {"seam_edges", m.seam_edges},
+          {"seam_length_ratio_max", m.seam_length_ratio_max},
+          {"seam_transition_error_max", m.seam_transition_error_max},
+          {"area_distortion", m.area_distortion},
+          {"zeros", zeros},
+          {"cut_euler_characteristic", nc.cut.euler_characteristic}};
+}
+
 }  // namespace hqd::cli

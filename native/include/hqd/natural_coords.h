@@ -1,0 +1,184 @@
+// hqd/natural_coords.h -- natural coordinates u + i v of a harmonic foliation: the global
+// conformal parameterization.
+//
+// Zhao, Wang & Wang, "Global Conformal Parameterization via an Implementation of Holomorphic
+// Quadratic Differentials", Sec. 5 (5.2 natural coordinate, 5.3 u, 5.4 identical zeros, 5.5 v)
+// and Algorithm 4, steps 2-5; ALGORITHM.md Sec. 5 (construction) and Sec. 6 (metrics).
+//
+// In:  a closed mesh, its connectivity, a pole-free harmonic foliation F (one value per edge,
+//      as returned by `foliate`) and its zeros.
+// Out: `NaturalCoordsResult`: per-corner UVs of the INPUT faces, the seam (input edges of the
+//      cut graph), the transition z' = s z + c (s = +-1) of every seam arc, the zeros, metrics.
+//
+// The stages, as implemented:
+//  1. Working mesh.  Each zero face (strict triangle inequalities) is split 1-to-3 at a new
+//     vertex p with the tripod values F(p, i) = x_i = (F_ij + F_ik - F_jk) / 2 (paper Fig. 15a):
+//     p is a simple zero, the sub-triangles are closed (tight at p).  p is placed at the face's
+//     "Gergonne point", barycentric (1/x_i : 1/x_j : 1/x_k): the unique point where the straight
+//     cevians through the prong ends are concurrent (the prong of p towards edge ij meets it x_i
+//     from i in transverse measure, so the cevian from k aims at that point).  A zero face with
+//     a tripod value below `zero_snap_tolerance` (F is not more accurate than that) is instead a
+//     zero at that corner ("snapped"; the face, closed within that tolerance, is not split).
+//  2. Cut graph (paper Def. 5.2): tree-cotree -- a shortest-path tree T (edge lengths) rooted at
+//     a zero, a maximum dual spanning tree of the other edges weighted by the length of the loop
+//     each closes (Erickson-Whittlesey), T plus the 2g left-over edges, pruned of degree-1
+//     vertices except zeros.  Each tripod vertex p hangs on the cut by one edge, p - m, where m is
+//     its *anchor*, a corner of its face (see 5).
+//  3. u (Sec. 5.3): F integrated face by face across non-cut edges; in a closed triangle the
+//     vertex at the tight corner lies between the other two; across a zero-valued edge the
+//     gradient of u keeps its direction (the two far vertices lie on opposite sides in u).  Every
+//     decision is read off F with the same tau as `classify`, never off accumulated sums, so the
+//     integration sees the markers that placed the zeros.  Each cut arc gets u' = s u + c,
+//     s = +-1, checked constant along the arc.
+//  4. v: least-squares conjugate, min sum_t area_t |grad v - J grad u|^2 over the cut disk
+//     (J = +90 degree rotation about the face normal), each cut arc tied exactly by u's sign,
+//     v' = s v + c_arc with c_arc free (eliminated exactly, not penalised; the arcs' offsets stay
+//     consistent around every branch vertex), one value pinned.
+//  5. Output on the input mesh.  The seam is the cut minus the edges p - m.  A linear triangle
+//     cannot hold the cone point of a zero in its interior (the 3 pi cone of a simple zero): the
+//     sub-triangles' corners at the anchor m do NOT agree (they differ by the point reflection
+//     about p's UV).  So the output moves each face zero onto its anchor: every corner at m takes
+//     the UV of p, carried into that corner's chart by the seam transitions (around m they
+//     compose to the reflection about p, which fixes p, so this is exactly consistent).  A split
+//     face (m, j, k) maps onto the image of its sub-triangle (p, j, k); other corners keep their
+//     natural coordinates.  The anchor is the corner (not holding another zero) whose choice
+//     flips fewest and distorts least the faces around the face's corners (start: the smallest
+//     tripod value).  Then the UVs within `anchor_relax_rings` rings of each anchor are relaxed
+//     conformally (LSCM energy, zeros and the outside fixed, seam transitions kept exactly).
+//     The result is exactly seamless on the input mesh: across every non-seam edge the two faces
+//     have bit-identical (u, v) at each endpoint; across every seam edge uv' = s uv + c (up to
+//     the closedness residual of F, ~1e-12).
+//
+// Known limits (measured, see tests/cpp/test_natural_coords.cpp): K - 1 is the O(h)
+// interpolation error of any piecewise-linear map (on make_torus(64, 32) the exact conformal map
+// sampled at the vertices has qc_mean 1.0414, and this map matches it); zeros that are much
+// closer in the flat metric than the mesh resolves (pairs and clusters on one critical leaf)
+// flip or squeeze a few faces between them.
+//
+// Conventions:  corner i of face f is conn.face_vertices[f][i].  UV units: u is in the units of
+// F (a loop of weight w has u-period w).  Orientation: the map preserves the faces' orientation
+// (v is mirrored only if most faces came out negative).
+#pragma once
+
+#include "hqd/foliation.h"
+#include "hqd/mesh.h"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace hqd {
+
+enum class VMethod {
+  Lsq,   ///< least-squares conjugate with u's seam signs imposed exactly: seamless (default)
+  Dual,  ///< the paper's Algorithm 3 (Hodge dual on the extended dual mesh): not implemented yet
+};
+
+struct NaturalCoordsOptions {
+  VMethod v_method = VMethod::Lsq;
+  double consistency_tolerance = 1e-7;  ///< SolverError above this residual of the u integration or
+                                        ///< of a seam transition, relative to max F
+  double zero_snap_tolerance = 1e-9;  ///< a zero face whose smallest tripod value is below this
+                                      ///< (relative to max F) is a zero at that corner: F is only
+                                      ///< that accurate, and splitting it would give a sliver
+  int anchor_relax_rings = 2;  ///< conformal relaxation of the UVs within this many rings of each
+                               ///< face zero's anchor (0: none; the moved anchors as they are)
+};
+
+/// Quality of a UV map on a mesh (ALGORITHM.md Sec. 6).  K = s1 / s2 of each face's Jacobian
+/// (the 3D triangle in its own plane -> UV).
+struct UvMetrics {
+  double qc_mean = 0.0;  ///< 3D-area-weighted mean of K (1 is conformal)
+  double qc_p95 = 0.0;   ///< 95th percentile of K over faces (unweighted, nearest rank)
+  double qc_max = 0.0;
+  int flipped_faces = 0;  ///< faces with a negative Jacobian determinant, after the orientation vote
+  int seam_edges = 0;
+  double seam_length_ratio_max = 1.0;      ///< max over seam edges of longer / shorter UV length of its two sides
+  double seam_transition_error_max = 0.0;  ///< max |z' - (s z + c)| over seam corners / UV bounding-box diagonal
+  double area_distortion = 0.0;            ///< std. dev. over faces of log(uv area / 3D area), totals normalised
+};
+
+/// One arc of the seam: a maximal path of seam edges between branch vertices or zeros.
+/// Side convention: for edges[i], the *left* face is the input face holding the half-edge
+/// vertices[i] -> vertices[i+1]; at both endpoints, uv(right face) = sign * uv(left face) + offset.
+struct SeamArc {
+  std::vector<int> vertices;  ///< input vertices along the arc (vertices.size() == edges.size() + 1)
+  std::vector<int> edges;     ///< input edges, edges[i] joins vertices[i] and vertices[i+1]
+  int sign = 1;               ///< +1: translation; -1: rotation by 180 degrees
+  std::array<double, 2> offset{0.0, 0.0};  ///< c = (c_u, c_v)
+};
+
+/// A zero of the foliation (a zero of the quadratic differential).
+struct ZeroPoint {
+  bool in_face = false;  ///< a zero face (split by the tripod rule) rather than a zero vertex
+  int face = -1;         ///< input face (in_face), else -1
+  int vertex = -1;       ///< input vertex the seam uses for it: the zero itself, the face's anchor,
+                         ///< or (snapped) the corner it sits at
+  bool snapped = false;  ///< in_face, but a tripod value is below zero_snap_tolerance: treated as a
+                         ///< zero at corner `vertex` (the face is not split)
+  int index = -1;        ///< -1 simple zero, -2 double zero, ...
+  std::array<double, 3> barycentric{1.0, 0.0, 0.0};  ///< in_face: Gergonne rule (snapped: 1 at
+                                                     ///< `vertex`), in corner order of
+                                                     ///< conn.face_vertices[face]; else unused
+  std::array<double, 3> tripod{0.0, 0.0, 0.0};       ///< in_face: tripod values x_i per corner
+  std::array<double, 3> position{0.0, 0.0, 0.0};     ///< exact 3D position (the vertex, or in the face)
+  std::array<double, 2> uv{0.0, 0.0};  ///< the zero's UV (in the chart of `face`, or of one corner of `vertex`)
+};
+
+/// Topology of the mesh cut open along a set of edges.
+struct CutCheck {
+  int euler_characteristic = 0;  ///< V' - E' + F of the cut mesh (1 for a disk)
+  int components = 0;            ///< face components across uncut edges
+  bool is_disk() const { return components == 1 && euler_characteristic == 1; }
+};
+
+struct NaturalCoordsResult {
+  std::vector<std::array<std::array<double, 2>, 3>> corner_uv;  ///< #F x 3 corners, (u, v)
+  std::vector<int> seam_edges;        ///< input edges on the cut, ascending
+  std::vector<int> seam_arc_of_edge;  ///< #E: index into seam_arcs, or -1 off the seam
+  std::vector<SeamArc> seam_arcs;
+  std::vector<ZeroPoint> zeros;       ///< in the order of the `zeros` argument
+  UvMetrics metrics;
+  CutCheck cut;                       ///< the input mesh cut along seam_edges (a disk)
+  int cut_euler_characteristic = 0;   ///< = cut.euler_characteristic
+  bool cut_connected = false;         ///< = (cut.components == 1)
+  // Diagnostics of the working mesh (input + tripod vertices).
+  int working_vertices = 0;
+  int working_faces = 0;
+  double u_integration_residual = 0.0;  ///< max | |u_a - u_b| - F_ab | over working edges in the disk / max F
+  double u_transition_error = 0.0;      ///< max |u' - (s u + c)| over working cut corners / max F
+  double anchor_shift_max = 0.0;        ///< max UV distance an anchor corner moved (to its zero) / UV
+                                        ///< diagonal, before the relaxation
+};
+
+/// Natural coordinates of F, written on the input mesh.
+/// \param mesh   the closed input mesh (the one F lives on)
+/// \param conn   build_connectivity(mesh)
+/// \param F      #E foliation values, valid on every face, no poles (a `foliate` result)
+/// \param zeros  the zeros of F, e.g. FoliateResult::singularities.zeros; must equal what
+///               classify(conn, F, tau) finds
+/// \param tau    tight-corner / zero-value tolerance used for F (FoliateResult::tau)
+/// \pre mesh closed manifold of genus >= 1; F finite, >= 0 and valid; no poles.
+/// \throw InvalidInput on sizes that do not match, a non-finite or invalid F, poles, zeros that
+///        do not match F, a degenerate (all-zero) zero face, or VMethod::Dual (not implemented).
+/// \throw SolverError if the cut is not a disk, the integration or a seam transition is not
+///        consistent within opts.consistency_tolerance, the solve fails, or a UV would be NaN or
+///        infinite or a UV face degenerate.
+NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
+                                        const std::vector<Singularity>& zeros, double tau,
+                                        const NaturalCoordsOptions& opts = {});
+
+/// Euler characteristic and face components of `conn` cut along the edges with cut[e] != 0.
+/// \pre cut.size() == conn.n_edges.  \throw InvalidInput if it is not.
+CutCheck check_cut(const Connectivity& conn, const std::vector<char>& cut);
+
+/// Metrics of per-corner UVs on `mesh` with the given seam arcs (ALGORITHM.md Sec. 6).
+/// \param corner_uv  #F x 3 corners; \param arcs the seam (SeamArc side convention).
+/// Does not change corner_uv; the orientation vote only decides which sign counts as flipped.
+/// \throw InvalidInput on sizes that do not match; SolverError on a degenerate UV face or a
+///        non-finite UV.
+UvMetrics uv_metrics(const TriMesh& mesh, const Connectivity& conn,
+                     const std::vector<std::array<std::array<double, 2>, 3>>& corner_uv,
+                     const std::vector<SeamArc>& arcs);
+
+}  // namespace hqd

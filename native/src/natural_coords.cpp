@@ -1,0 +1,1322 @@
+#include "hqd/natural_coords.h"
+
+#include "hqd/errors.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <set>
+#include <string>
+#include <tuple>
+
+namespace hqd {
+namespace {
+
+using Vec3 = OpenMesh::Vec3d;
+using Uv = std::array<double, 2>;
+
+std::string str(int i) { return std::to_string(i); }
+
+Vec3 point(const TriMesh& m, int v) { return m.point(OpenMesh::VertexHandle(v)); }
+
+int corner_of(const Connectivity& c, int f, int v) {
+  for (int i = 0; i < 3; ++i)
+    if (c.face_vertices[f][i] == v) return i;
+  return -1;
+}
+
+// The face holding the half-edge a -> b (counter-clockwise corner order), and the other one.
+std::pair<int, int> left_right(const Connectivity& c, int e, int a, int b) {
+  for (int s = 0; s < 2; ++s) {
+    const int f = c.edge_faces[e][s];
+    const int i = corner_of(c, f, a);
+    if (i >= 0 && c.face_vertices[f][(i + 1) % 3] == b) return {f, c.edge_faces[e][1 - s]};
+  }
+  throw SolverError("edge " + str(e) + " has no face holding the half-edge " + str(a) + " -> " + str(b));
+}
+
+struct DisjointSets {
+  std::vector<int> parent;
+  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  bool unite(int a, int b) {
+    a = find(a), b = find(b);
+    if (a == b) return false;
+    parent[a] = b;
+    return true;
+  }
+};
+
+// Tripod values x_i = (F_ij + F_ik - F_jk) / 2 per corner of face f (face_edges[f][i] is opposite i).
+std::array<double, 3> tripod_values(const Connectivity& c, const std::vector<double>& F, int f) {
+  const auto& e = c.face_edges[f];
+  std::array<double, 3> x{};
+  for (int i = 0; i < 3; ++i) x[i] = 0.5 * (F[e[(i + 1) % 3]] + F[e[(i + 2) % 3]] - F[e[i]]);
+  return x;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 1: the working mesh (zero faces split at their tripod vertex).
+
+struct Working {
+  TriMesh mesh;
+  Connectivity conn;
+  std::vector<double> F;          // #E_w
+  std::vector<char> is_zero;      // #V_w
+  std::vector<int> anchor;        // #V_w: for a tripod vertex p its anchor m, else -1
+  std::vector<char> blocked;      // #E_w: tripod edges p - x with x != anchor (never cut)
+  std::vector<int> face_origin;   // #F_w -> input face
+  std::vector<int> tripod_of_face;  // #F_in: tripod vertex of a split face, else -1
+};
+
+Working build_working(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
+                      const std::vector<ZeroPoint>& zeros) {
+  Working w;
+  w.mesh = mesh;
+  w.tripod_of_face.assign(conn.n_faces, -1);
+  for (auto& z : zeros) {
+    if (!z.in_face || z.snapped) continue;
+    const auto P = Vec3(z.position[0], z.position[1], z.position[2]);
+    const auto vh = w.mesh.add_vertex(P);
+    w.mesh.split(OpenMesh::FaceHandle(z.face), vh);
+    w.tripod_of_face[z.face] = vh.idx();
+  }
+  w.conn = build_connectivity(w.mesh);
+  const Connectivity& c = w.conn;
+  // Input edges keep their indices under face splits; check it rather than assume it.
+  for (int e = 0; e < conn.n_edges; ++e)
+    if (c.edge_vertices[e] != conn.edge_vertices[e])
+      throw SolverError("working mesh: input edge " + str(e) + " changed its index");
+  w.F.assign(c.n_edges, 0.0);
+  std::copy(F.begin(), F.end(), w.F.begin());
+  w.is_zero.assign(c.n_vertices, 0);
+  w.anchor.assign(c.n_vertices, -1);
+  w.blocked.assign(c.n_edges, 0);
+  w.face_origin.resize(c.n_faces);
+  for (int f = 0; f < c.n_faces; ++f) w.face_origin[f] = f < conn.n_faces ? f : -1;
+  for (const auto& z : zeros) {
+    if (!z.in_face || z.snapped) {
+      w.is_zero[z.vertex] = 1;
+      continue;
+    }
+    const int p = w.tripod_of_face[z.face];
+    w.is_zero[p] = 1;
+    w.anchor[p] = z.vertex;
+    for (int k = c.star_begin[p]; k < c.star_begin[p + 1]; ++k) {
+      const int x = c.star_nbr[k], i = corner_of(conn, z.face, x);
+      if (i < 0) throw SolverError("working mesh: tripod vertex of face " + str(z.face) + " is not inside it");
+      w.F[c.star_spoke[k]] = z.tripod[i];
+      w.blocked[c.star_spoke[k]] = x != z.vertex;
+      w.face_origin[c.star_face[k]] = z.face;
+    }
+  }
+  for (int f = 0; f < c.n_faces; ++f)
+    if (w.face_origin[f] < 0) throw SolverError("working mesh: face " + str(f) + " has no input face");
+  return w;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 2: the cut graph (tree-cotree, pruned, every zero kept).
+
+std::vector<char> cut_graph(const Working& w) {
+  const Connectivity& c = w.conn;
+  const TriMesh& m = w.mesh;
+  std::vector<double> len(c.n_edges);
+  for (int e = 0; e < c.n_edges; ++e) len[e] = (point(m, c.edge_vertices[e][0]) - point(m, c.edge_vertices[e][1])).norm();
+
+  int root = 0;
+  for (int v = 0; v < c.n_vertices; ++v)
+    if (w.is_zero[v]) {
+      root = v;
+      break;
+    }
+  // Shortest-path tree T.  Blocked tripod edges are not used, so each tripod vertex joins the
+  // tree (and later the cut) through its anchor only.
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> dist(c.n_vertices, inf);
+  std::vector<int> parent_edge(c.n_vertices, -1);
+  std::vector<char> in_tree(c.n_edges, 0);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+  dist[root] = 0.0;
+  pq.push({0.0, root});
+  while (!pq.empty()) {
+    const auto [d, v] = pq.top();
+    pq.pop();
+    if (d > dist[v]) continue;
+    for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+      const int e = c.star_spoke[k], x = c.star_nbr[k];
+      if (w.blocked[e]) continue;
+      const double nd = d + len[e];
+      if (nd < dist[x]) {
+        dist[x] = nd;
+        parent_edge[x] = e;
+        pq.push({nd, x});
+      }
+    }
+  }
+  for (int v = 0; v < c.n_vertices; ++v) {
+    if (v != root && parent_edge[v] < 0) throw SolverError("cut graph: vertex " + str(v) + " is unreachable");
+    if (parent_edge[v] >= 0) in_tree[parent_edge[v]] = 1;
+  }
+  // Dual spanning tree C of the other edges: blocked edges first (they must never be cut), then
+  // by decreasing length of the loop each closes, so the left-over edges close short loops.
+  DisjointSets ds(c.n_faces);
+  std::vector<char> in_cotree(c.n_edges, 0);
+  std::vector<std::pair<double, int>> order;
+  for (int e = 0; e < c.n_edges; ++e) {
+    if (in_tree[e]) continue;
+    if (w.blocked[e]) {
+      if (!ds.unite(c.edge_faces[e][0], c.edge_faces[e][1])) throw SolverError("cut graph: tripod edges close a dual cycle");
+      in_cotree[e] = 1;
+      continue;
+    }
+    order.push_back({dist[c.edge_vertices[e][0]] + dist[c.edge_vertices[e][1]] + len[e], e});
+  }
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+  for (const auto& [wt, e] : order)
+    if (ds.unite(c.edge_faces[e][0], c.edge_faces[e][1])) in_cotree[e] = 1;
+
+  std::vector<char> cut(c.n_edges, 0);
+  std::vector<int> degree(c.n_vertices, 0);
+  for (int e = 0; e < c.n_edges; ++e)
+    if (!in_cotree[e]) {
+      cut[e] = 1;
+      ++degree[c.edge_vertices[e][0]];
+      ++degree[c.edge_vertices[e][1]];
+    }
+  // Prune degree-1 vertices repeatedly, but never a zero: the cut keeps a path to every zero.
+  std::vector<int> stack;
+  for (int v = 0; v < c.n_vertices; ++v)
+    if (degree[v] == 1 && !w.is_zero[v]) stack.push_back(v);
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    if (degree[v] != 1) continue;
+    for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+      const int e = c.star_spoke[k];
+      if (!cut[e]) continue;
+      cut[e] = 0;
+      --degree[v];
+      const int x = c.star_nbr[k];
+      if (--degree[x] == 1 && !w.is_zero[x]) stack.push_back(x);
+      break;
+    }
+  }
+  return cut;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The cut disk: one disk vertex per wedge (run of faces between consecutive cut spokes).
+
+struct Disk {
+  std::vector<std::array<int, 3>> corner;  // #F_w x 3 disk vertex of each corner
+  std::vector<int> vertex_of;              // disk vertex -> working vertex
+  int n = 0;
+};
+
+Disk build_disk(const Connectivity& c, const std::vector<char>& cut) {
+  Disk d;
+  d.corner.assign(c.n_faces, {-1, -1, -1});
+  for (int v = 0; v < c.n_vertices; ++v) {
+    const int b = c.star_begin[v], n = c.valence(v);
+    int first_cut = -1;
+    for (int k = 0; k < n; ++k)
+      if (cut[c.star_spoke[b + k]]) {
+        first_cut = k;
+        break;
+      }
+    const int start = first_cut < 0 ? 0 : first_cut;
+    int id = d.n++;
+    d.vertex_of.push_back(v);
+    for (int j = 0; j < n; ++j) {
+      const int k = (start + j) % n;
+      if (j > 0 && cut[c.star_spoke[b + k]]) {
+        id = d.n++;
+        d.vertex_of.push_back(v);
+      }
+      const int f = c.star_face[b + k];
+      d.corner[f][corner_of(c, f, v)] = id;
+    }
+  }
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 3: u by integration across non-cut edges.
+//
+// Every decision is local and made on F alone, with the same tolerance tau as `classify`, so the
+// integration sees exactly the markers that located the zeros: each face gets local values L
+// (L = 0 at the first corner of the edge it was entered by) from the orientation of that edge
+// in the neighbour's L and its own tight corner.  u never feeds back into a decision: values of
+// F below the diffusion's accuracy (1e-11, say) are then read as what classify read them as,
+// instead of as noise in accumulated sums.
+
+struct UIntegration {
+  std::vector<double> u;  // per disk vertex
+  std::vector<std::array<double, 3>> L;  // per face: local values (exact orientations)
+  int ambiguous = 0;      // faces whose side had to be chosen arbitrarily ((0, 0, 0) neighbours)
+};
+
+UIntegration integrate_u(const Working& w, const Disk& disk, const std::vector<char>& cut, double tau) {
+  const Connectivity& c = w.conn;
+  UIntegration r;
+  r.u.assign(disk.n, 0.0);
+  std::vector<char> known(disk.n, 0), done(c.n_faces, 0);
+  r.L.assign(c.n_faces, {0.0, 0.0, 0.0});
+  auto& L = r.L;
+  auto other_face = [&](int e, int f) { return c.edge_faces[e][0] == f ? c.edge_faces[e][1] : c.edge_faces[e][0]; };
+  // Face f entered from face g across edge e (g = -1: the seed).  False if undecided.
+  auto solve = [&](int f, int g, int e, bool force) -> bool {
+    const auto& fe = c.face_edges[f];
+    const auto& fv = c.face_vertices[f];
+    int ic = 2;  // the corner opposite the shared edge
+    if (g >= 0)
+      for (int i = 0; i < 3; ++i)
+        if (fe[i] == e) ic = i;
+    const int ia = (ic + 1) % 3, ib = (ic + 2) % 3;
+    const double Fab = w.F[fe[ic]], Fac = w.F[fe[ib]], Fbc = w.F[fe[ia]];
+    std::array<double, 3>& Lf = L[f];
+    if (g >= 0 && Fab <= tau) {
+      // A zero-valued edge: the level u = u_a runs along it, and the far vertices of the two
+      // faces lie on opposite sides of it (the gradient keeps its direction).
+      const int ga = corner_of(c, g, fv[ia]), gb = corner_of(c, g, fv[ib]);
+      const double side = L[g][3 - ga - gb] - L[g][ga];
+      double Lc = Fac;
+      if (std::abs(side) > tau) {
+        Lc = side > 0.0 ? -Fac : Fac;
+      } else if (Fac > tau) {  // the neighbour is level too: decide from another one if possible
+        if (!force) return false;
+        ++r.ambiguous;
+      }
+      Lf[ia] = 0.0, Lf[ib] = 0.0, Lf[ic] = Lc;
+    } else {
+      // sigma: orientation of a -> b, sign(u_b - u_a), as the neighbour has it.
+      double sigma = 1.0;
+      if (g >= 0) sigma = L[g][corner_of(c, g, fv[ib])] - L[g][corner_of(c, g, fv[ia])] >= 0.0 ? 1.0 : -1.0;
+      // Tight corner: the smallest residual |F_opp - F_1 - F_2| (within tau of 0 on every
+      // face that was not split).
+      int tight = 0;
+      double best = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < 3; ++i) {
+        const double res = std::abs(w.F[fe[i]] - w.F[fe[(i + 1) % 3]] - w.F[fe[(i + 2) % 3]]);
+        if (res < best) best = res, tight = i;
+      }
+      Lf[ia] = 0.0, Lf[ib] = sigma * Fab;
+      if (tight == ic) Lf[ic] = sigma * Fac;                   // c between a and b
+      else if (tight == ia) Lf[ic] = -sigma * Fac;             // a between c and b
+      else Lf[ic] = sigma * (Fab + Fbc);                       // b between a and c
+    }
+    const int da = disk.corner[f][ia], db = disk.corner[f][ib], dc = disk.corner[f][ic];
+    if (g < 0) r.u[da] = 0.0, r.u[db] = Lf[ib], known[da] = known[db] = 1;
+    if (!known[dc]) r.u[dc] = r.u[da] + Lf[ic], known[dc] = 1;
+    return true;
+  };
+
+  solve(0, -1, -1, true);
+  done[0] = 1;
+  std::deque<std::array<int, 3>> queue;  // (face, from face, shared edge)
+  auto push_neighbours = [&](int f) {
+    for (int i = 0; i < 3; ++i) {
+      const int e = c.face_edges[f][i];
+      if (cut[e]) continue;
+      const int g = other_face(e, f);
+      if (!done[g]) queue.push_back({g, f, e});
+    }
+  };
+  push_neighbours(0);
+  int n_done = 1;
+  std::vector<int> deferred;
+  while (true) {
+    while (!queue.empty()) {
+      const auto [f, g, e] = queue.front();
+      queue.pop_front();
+      if (done[f]) continue;
+      if (solve(f, g, e, false)) {
+        done[f] = 1;
+        ++n_done;
+        push_neighbours(f);
+      } else {
+        deferred.push_back(f);
+      }
+    }
+    if (n_done == c.n_faces) break;
+    // Undecided faces: take the first from any finished neighbour, forcing a side.
+    int forced = -1;
+    for (int f : deferred)
+      if (!done[f]) {
+        forced = f;
+        break;
+      }
+    if (forced < 0) throw SolverError("u integration: the cut disk is not connected");
+    for (int i = 0; i < 3; ++i) {
+      const int e = c.face_edges[forced][i], g = other_face(e, forced);
+      if (!cut[e] && done[g]) {
+        solve(forced, g, e, true);
+        break;
+      }
+    }
+    done[forced] = 1;
+    ++n_done;
+    push_neighbours(forced);
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cut arcs and their transitions.
+
+struct Pair {
+  int left, right;  // disk vertices: value(right) = s * value(left) + c_arc
+};
+struct Arc {
+  std::vector<int> vertices, edges;  // working
+  std::vector<std::pair<int, int>> faces;  // (left, right) working face per edge
+  std::vector<Pair> pairs;
+  int sign = 1;
+  double cu = 0.0, cv = 0.0;
+};
+
+std::vector<Arc> trace_arcs(const Working& w, const Disk& disk, const std::vector<char>& cut) {
+  const Connectivity& c = w.conn;
+  std::vector<int> degree(c.n_vertices, 0);
+  for (int e = 0; e < c.n_edges; ++e)
+    if (cut[e]) ++degree[c.edge_vertices[e][0]], ++degree[c.edge_vertices[e][1]];
+  auto is_node = [&](int v) { return degree[v] > 0 && (degree[v] != 2 || w.is_zero[v]); };
+  std::vector<char> used(c.n_edges, 0);
+  std::vector<Arc> arcs;
+  auto walk = [&](int start, int k0) {
+    Arc a;
+    a.vertices.push_back(start);
+    for (int k = k0;;) {
+      const int e = c.star_spoke[k], x = c.star_nbr[k];
+      used[e] = 1;
+      a.edges.push_back(e);
+      a.vertices.push_back(x);
+      if (is_node(x) || x == start) break;
+      int next = -1;
+      for (int j = c.star_begin[x]; j < c.star_begin[x + 1] && next < 0; ++j)
+        if (cut[c.star_spoke[j]] && !used[c.star_spoke[j]]) next = j;
+      if (next < 0) break;
+      k = next;
+    }
+    for (size_t i = 0; i < a.edges.size(); ++i) {
+      const int p = a.vertices[i], q = a.vertices[i + 1];
+      const auto [fl, fr] = left_right(c, a.edges[i], p, q);
+      a.faces.push_back({fl, fr});
+      for (int x : {p, q}) a.pairs.push_back({disk.corner[fl][corner_of(c, fl, x)], disk.corner[fr][corner_of(c, fr, x)]});
+    }
+    arcs.push_back(std::move(a));
+  };
+  for (int v = 0; v < c.n_vertices; ++v) {
+    if (!is_node(v)) continue;
+    for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k)
+      if (cut[c.star_spoke[k]] && !used[c.star_spoke[k]]) walk(v, k);
+  }
+  // Cycles without a node (not expected for genus >= 1, where the cut has branch vertices).
+  for (int e = 0; e < c.n_edges; ++e)
+    if (cut[e] && !used[e]) {
+      const int v = c.edge_vertices[e][0];
+      for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k)
+        if (c.star_spoke[k] == e) walk(v, k);
+    }
+  return arcs;
+}
+
+// Sign and offset of u's transition on each arc; returns the largest deviation along an arc.
+// The sign comes from the faces' local values L (exact orientations, no thresholds on sums):
+// across an edge with F > tau it is the product of the edge's orientations on its two sides;
+// across a zero-valued edge, minus the product of the far vertices' sides (the integration's
+// rule).  The arc takes the sign of its best-determined edge; the constancy of the offset along
+// the arc then checks every edge.
+double u_transitions(const Working& w, const UIntegration& ui, std::vector<Arc>& arcs, double tau) {
+  const Connectivity& c = w.conn;
+  const std::vector<double>& u = ui.u;
+  double worst = 0.0;
+  for (size_t ai = 0; ai < arcs.size(); ++ai) {
+    Arc& a = arcs[ai];
+    double best_weight = -1.0;
+    int vote = 1;
+    for (size_t i = 0; i < a.edges.size(); ++i) {
+      const auto [fl, fr] = a.faces[i];
+      const int p = a.vertices[i], q = a.vertices[i + 1];
+      const int lp = corner_of(c, fl, p), lq = corner_of(c, fl, q), rp = corner_of(c, fr, p), rq = corner_of(c, fr, q);
+      double weight;
+      int s;
+      if (w.F[a.edges[i]] > tau) {
+        weight = w.F[a.edges[i]];
+        s = (ui.L[fl][lq] - ui.L[fl][lp]) * (ui.L[fr][rq] - ui.L[fr][rp]) >= 0.0 ? 1 : -1;
+      } else {
+        const double yl = ui.L[fl][3 - lp - lq] - ui.L[fl][lp], yr = ui.L[fr][3 - rp - rq] - ui.L[fr][rp];
+        weight = std::min(std::abs(yl), std::abs(yr));
+        s = yl * yr <= 0.0 ? 1 : -1;
+      }
+      if (weight > best_weight) best_weight = weight, vote = s;
+    }
+    if (!(best_weight > tau))
+      throw SolverError("seam arc " + str(static_cast<int>(ai)) + ": u is level on both sides; its sign is undetermined");
+    a.sign = vote;
+    double sum = 0.0;
+    for (const Pair& pr : a.pairs) sum += u[pr.right] - a.sign * u[pr.left];
+    a.cu = sum / static_cast<double>(a.pairs.size());
+    for (const Pair& pr : a.pairs) worst = std::max(worst, std::abs(u[pr.right] - (a.sign * u[pr.left] + a.cu)));
+  }
+  return worst;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 4: v, the least-squares conjugate with exact seam constraints.
+//
+// Every disk vertex is written v_d = sigma_d x_root(d) + sum_a k_da c_a by walking the graph of
+// seam pairs (v_right = s v_left + c_a); pairs that close a cycle give residual equations,
+// reduced exactly by Gaussian elimination on the few variables they involve.  The free
+// variables y then parameterise every v that meets all the constraints: v = B y.
+
+struct Expression {
+  int root = -1;
+  double sigma = 1.0;
+  std::vector<std::pair<int, double>> arcs;  // (arc, coefficient), sorted by arc
+};
+
+Expression combine(const Expression& x, double s, int arc, double k) {
+  Expression y;
+  y.root = x.root;
+  y.sigma = s * x.sigma;
+  std::map<int, double> m;
+  for (const auto& [a, co] : x.arcs) m[a] += s * co;
+  if (k != 0.0) m[arc] += k;
+  for (const auto& [a, co] : m)
+    if (co != 0.0) y.arcs.push_back({a, co});
+  return y;
+}
+
+std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vector<double>& u, std::vector<Arc>& arcs) {
+  const Connectivity& c = w.conn;
+  const int nd = disk.n, na = static_cast<int>(arcs.size());
+  struct Link {
+    int to, arc;
+    double s, k;  // v_to = s v_from + k c_arc
+  };
+  std::vector<std::vector<Link>> links(nd);
+  for (int a = 0; a < na; ++a)
+    for (const Pair& p : arcs[a].pairs) {
+      const double s = arcs[a].sign;
+      // Both directions; at a leaf of the cut (left == right) both close a cycle at once and
+      // become the residual v = s v + c.
+      links[p.left].push_back({p.right, a, s, 1.0});
+      links[p.right].push_back({p.left, a, s, -s});
+    }
+  std::vector<Expression> ex(nd);
+  std::vector<char> seen(nd, 0);
+  std::vector<int> component_size(nd, 0);
+  // Residual equations over variables: roots (index = disk vertex) and arcs (nd + a).
+  std::vector<std::map<int, double>> residuals;
+  for (int r = 0; r < nd; ++r) {
+    if (seen[r]) continue;
+    seen[r] = 1;
+    ex[r].root = r;
+    std::vector<int> stack{r};
+    while (!stack.empty()) {
+      const int x = stack.back();
+      stack.pop_back();
+      ++component_size[r];
+      for (const Link& l : links[x]) {
+        Expression y = combine(ex[x], l.s, l.arc, l.k);
+        if (!seen[l.to]) {
+          seen[l.to] = 1;
+          ex[l.to] = std::move(y);
+          stack.push_back(l.to);
+          continue;
+        }
+        std::map<int, double> eq;
+        const Expression& t = ex[l.to];
+        eq[r] += t.sigma - y.sigma;
+        for (const auto& [a, co] : t.arcs) eq[nd + a] += co;
+        for (const auto& [a, co] : y.arcs) eq[nd + a] -= co;
+        bool trivial = true;
+        for (const auto& [var, co] : eq)
+          if (std::abs(co) > 1e-9) trivial = false;
+        if (!trivial) residuals.push_back(std::move(eq));
+      }
+    }
+  }
+  // Exact elimination of the residual system (small: one equation per cut node or so).
+  std::vector<int> small_vars;
+  for (const auto& eq : residuals)
+    for (const auto& [var, co] : eq) small_vars.push_back(var);
+  std::sort(small_vars.begin(), small_vars.end());
+  small_vars.erase(std::unique(small_vars.begin(), small_vars.end()), small_vars.end());
+  std::map<int, int> small_index;
+  for (size_t i = 0; i < small_vars.size(); ++i) small_index[small_vars[i]] = static_cast<int>(i);
+  const int R = static_cast<int>(residuals.size()), S = static_cast<int>(small_vars.size());
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(R, S);
+  for (int i = 0; i < R; ++i)
+    for (const auto& [var, co] : residuals[i]) M(i, small_index[var]) += co;
+  std::vector<int> pivot_col_of_row;
+  {
+    int row = 0;
+    for (int col = 0; col < S && row < R; ++col) {
+      int best = -1;
+      double bv = 1e-9;
+      for (int i = row; i < R; ++i)
+        if (std::abs(M(i, col)) > bv) bv = std::abs(M(i, col)), best = i;
+      if (best < 0) continue;
+      M.row(row).swap(M.row(best));
+      M.row(row) /= M(row, col);
+      for (int i = 0; i < R; ++i)
+        if (i != row && M(i, col) != 0.0) M.row(i) -= M(i, col) * M.row(row);
+      pivot_col_of_row.push_back(col);
+      ++row;
+    }
+  }
+  // Variable map: every variable (root or arc) -> combination of free variables.
+  const int nvar = nd + na;
+  std::vector<int> pivot_row(nvar, -1);
+  for (size_t i = 0; i < pivot_col_of_row.size(); ++i) pivot_row[small_vars[pivot_col_of_row[i]]] = static_cast<int>(i);
+  std::vector<int> column(nvar, -1);
+  int n_cols = 0;
+  // Pin one interior vertex (its own component, so v there is just its root variable).
+  int pinned = -1;
+  for (int d = 0; d < nd && pinned < 0; ++d)
+    if (ex[d].root == d && component_size[d] == 1 && pivot_row[d] < 0) pinned = d;
+  for (int d = 0; d < nd && pinned < 0; ++d)
+    if (ex[d].root == d && pivot_row[d] < 0) pinned = d;
+  for (int var = 0; var < nvar; ++var) {
+    const bool is_root = var < nd ? ex[var].root == var : true;
+    if (!is_root || pivot_row[var] >= 0 || var == pinned) continue;
+    column[var] = n_cols++;
+  }
+  auto expand = [&](int var, double co, std::map<int, double>& out) {
+    if (pivot_row[var] < 0) {
+      if (column[var] >= 0) out[column[var]] += co;
+      return;
+    }
+    const int i = pivot_row[var];
+    for (int j = 0; j < S; ++j) {
+      if (j == pivot_col_of_row[i] || M(i, j) == 0.0) continue;
+      const int fv = small_vars[j];
+      if (pivot_row[fv] >= 0) throw SolverError("v constraints: elimination left a pivot on the right-hand side");
+      if (column[fv] >= 0) out[column[fv]] -= co * M(i, j);
+    }
+  };
+  std::vector<Eigen::Triplet<double>> bt;
+  for (int d = 0; d < nd; ++d) {
+    std::map<int, double> row;
+    expand(ex[d].root, ex[d].sigma, row);
+    for (const auto& [a, co] : ex[d].arcs) expand(nd + a, co, row);
+    for (const auto& [col, co] : row)
+      if (co != 0.0) bt.emplace_back(d, col, co);
+  }
+  Eigen::SparseMatrix<double> B(nd, n_cols);
+  B.setFromTriplets(bt.begin(), bt.end());
+
+  // Energy sum_t area_t |grad v - J grad u|^2 = v^T L v - 2 b^T v + const.
+  std::vector<Eigen::Triplet<double>> lt;
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(nd);
+  for (int f = 0; f < c.n_faces; ++f) {
+    const auto& fv = c.face_vertices[f];
+    const Vec3 x[3] = {point(w.mesh, fv[0]), point(w.mesh, fv[1]), point(w.mesh, fv[2])};
+    Vec3 n = OpenMesh::cross(x[1] - x[0], x[2] - x[0]);
+    const double area2 = n.norm();
+    if (!(area2 > 0.0)) throw SolverError("v solve: working face " + str(f) + " is degenerate");
+    n /= area2;
+    Vec3 grad[3], gu(0, 0, 0);
+    for (int i = 0; i < 3; ++i) {
+      grad[i] = OpenMesh::cross(n, x[(i + 2) % 3] - x[(i + 1) % 3]) / area2;
+      gu += grad[i] * u[disk.corner[f][i]];
+    }
+    const Vec3 target = OpenMesh::cross(n, gu);
+    const double area = 0.5 * area2;
+    for (int i = 0; i < 3; ++i) {
+      const int di = disk.corner[f][i];
+      b[di] += area * OpenMesh::dot(grad[i], target);
+      for (int j = 0; j < 3; ++j) lt.emplace_back(di, disk.corner[f][j], area * OpenMesh::dot(grad[i], grad[j]));
+    }
+  }
+  Eigen::SparseMatrix<double> L(nd, nd);
+  L.setFromTriplets(lt.begin(), lt.end());
+  const Eigen::SparseMatrix<double> Bt = B.transpose();
+  const Eigen::SparseMatrix<double> A = Bt * L * B;
+  const Eigen::VectorXd rhs = Bt * b;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+  if (ldlt.info() != Eigen::Success) throw SolverError("v solve: factorisation failed");
+  const Eigen::VectorXd y = ldlt.solve(rhs);
+  if (ldlt.info() != Eigen::Success || !y.allFinite()) throw SolverError("v solve: the solution is not finite");
+  const Eigen::VectorXd v = B * y;
+  // The arc offsets, read off the same parameterisation.
+  for (int a = 0; a < na; ++a) {
+    std::map<int, double> row;
+    expand(nd + a, 1.0, row);
+    double cv = 0.0;
+    for (const auto& [col, co] : row) cv += co * y[col];
+    arcs[a].cv = cv;
+  }
+  return std::vector<double>(v.data(), v.data() + nd);
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Stages 1-4 for one choice of anchors.
+
+struct Stages {
+  Working w;
+  std::vector<char> cut;  // #E_w
+  Disk disk;
+  std::vector<Arc> arcs;
+  std::vector<int> arc_of_edge;  // #E_w -> arc, or -1
+  std::vector<Uv> z;             // per disk vertex: (u, v)
+  double u_residual = 0.0;       // absolute
+  double u_transition = 0.0;     // absolute
+  double uv_scale = 0.0;         // diagonal of the UV bounding box
+};
+
+Stages run_stages(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
+                  const std::vector<ZeroPoint>& zeros, double tau, double tol, double Fmax) {
+  Stages s;
+  s.w = build_working(mesh, conn, F, zeros);
+  const Working& w = s.w;
+  const Connectivity& wc = w.conn;
+  s.cut = cut_graph(w);
+  const CutCheck wcut = check_cut(wc, s.cut);
+  if (!wcut.is_disk())
+    throw SolverError("cut graph: the cut working mesh is not a disk (Euler characteristic " + str(wcut.euler_characteristic) +
+                      ", " + str(wcut.components) + " components)");
+  for (int v = 0; v < wc.n_vertices; ++v) {
+    if (!w.is_zero[v]) continue;
+    bool on = false;
+    for (int k = wc.star_begin[v]; k < wc.star_begin[v + 1]; ++k) on = on || s.cut[wc.star_spoke[k]];
+    if (!on) throw SolverError("cut graph: the zero at working vertex " + str(v) + " is not on the cut");
+  }
+  s.disk = build_disk(wc, s.cut);
+
+  const UIntegration ui = integrate_u(w, s.disk, s.cut, tau);
+  const std::vector<double>& u = ui.u;
+  for (int f = 0; f < wc.n_faces; ++f)
+    for (int i = 0; i < 3; ++i) {
+      const double du = u[s.disk.corner[f][(i + 1) % 3]] - u[s.disk.corner[f][(i + 2) % 3]];
+      s.u_residual = std::max(s.u_residual, std::abs(std::abs(du) - w.F[wc.face_edges[f][i]]));
+    }
+  if (!(s.u_residual <= tol))
+    throw SolverError("u integration is inconsistent: residual " + std::to_string(s.u_residual / Fmax) + " of max F" +
+                      (ui.ambiguous ? " (after " + str(ui.ambiguous) + " undecided faces)" : ""));
+  s.arcs = trace_arcs(w, s.disk, s.cut);
+  s.u_transition = u_transitions(w, ui, s.arcs, tau);
+  if (!(s.u_transition <= tol))
+    throw SolverError("u's seam transition is not constant along an arc: deviation " +
+                      std::to_string(s.u_transition / Fmax) + " of max F");
+  const std::vector<double> v = solve_v(w, s.disk, u, s.arcs);
+  s.z.resize(s.disk.n);
+  double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  double hi[2] = {-lo[0], -lo[1]};
+  for (int d = 0; d < s.disk.n; ++d) {
+    if (!std::isfinite(u[d]) || !std::isfinite(v[d])) throw SolverError("natural coordinates are not finite");
+    s.z[d] = {u[d], v[d]};
+    for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], s.z[d][k]), hi[k] = std::max(hi[k], s.z[d][k]);
+  }
+  s.uv_scale = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
+  if (!(s.uv_scale > 0.0)) throw SolverError("natural coordinates: the UV image is a point");
+  s.arc_of_edge.assign(wc.n_edges, -1);
+  for (size_t a = 0; a < s.arcs.size(); ++a)
+    for (int e : s.arcs[a].edges) s.arc_of_edge[e] = static_cast<int>(a);
+  return s;
+}
+
+// UV of tripod vertex p (a leaf of the cut: one chart).
+Uv tripod_uv(const Stages& s, int p) {
+  const Connectivity& wc = s.w.conn;
+  const int f = wc.star_face[wc.star_begin[p]];
+  return s.z[s.disk.corner[f][corner_of(wc, f, p)]];
+}
+
+// The sub-triangle of p's face that does not contain corner x.
+int sub_face_opposite(const Connectivity& wc, int p, int x) {
+  for (int k = wc.star_begin[p]; k < wc.star_begin[p + 1]; ++k)
+    if (corner_of(wc, wc.star_face[k], x) < 0) return wc.star_face[k];
+  throw SolverError("working mesh: no sub-triangle of tripod vertex " + str(p) + " avoids vertex " + str(x));
+}
+
+// The working face whose corners an input face takes (except at its own anchor): the face
+// itself, or for a split face the sub-triangle opposite its anchor.
+int source_face(const Working& w, int f) {
+  const int p = w.tripod_of_face[f];
+  return p < 0 ? f : sub_face_opposite(w.conn, p, w.anchor[p]);
+}
+
+// The zero's UV P carried around vertex x (a corner of p's face) into each of x's charts, by
+// the exact seam transitions, starting from the face after the spoke x - p (whose chart holds
+// p at P).  Out: (disk vertex of x, value).  False if going once around does not return to P.
+bool transport(const Stages& s, int x, int p, const Uv& P, std::vector<std::pair<int, Uv>>& out) {
+  const Connectivity& wc = s.w.conn;
+  const int b = wc.star_begin[x], n = wc.valence(x);
+  int k0 = -1;
+  for (int k = 0; k < n; ++k)
+    if (wc.star_nbr[b + k] == p) k0 = k;
+  if (k0 < 0) throw SolverError("vertex " + str(x) + " is not next to tripod vertex " + str(p));
+  auto chart = [&](int k) {
+    const int f = wc.star_face[b + k];
+    return s.disk.corner[f][corner_of(wc, f, x)];
+  };
+  out.clear();
+  Uv value = P;
+  int prev = chart(k0);
+  out.push_back({prev, value});
+  for (int j = 1; j <= n; ++j) {
+    const int k = (k0 + j) % n, d = chart(k);
+    if (d == prev) continue;
+    // Crossing cut spoke k from chart `prev` to chart `d`: uv_d = s uv_prev + c exactly.
+    const int a = s.arc_of_edge[wc.star_spoke[b + k]];
+    if (a < 0) throw SolverError("vertex " + str(x) + ": a cut spoke without an arc");
+    const double sg = s.arcs[a].sign;
+    value = {s.z[d][0] + sg * (value[0] - s.z[prev][0]), s.z[d][1] + sg * (value[1] - s.z[prev][1])};
+    if (j == n) {
+      // Back across the slit p - x (x is the anchor): the chart before it holds P too, up to
+      // rounding; make it exact, so both sides of the closed slit agree bit for bit.
+      if (std::hypot(out.back().second[0] - P[0], out.back().second[1] - P[1]) > 1e-9 * s.uv_scale) return false;
+      out.back().second = P;
+      return true;
+    }
+    out.push_back({d, value});
+    prev = d;
+  }
+  return true;
+}
+
+// Determinant and K = s1 / s2 of the Jacobian of the 3D triangle (in its own plane) -> UV.
+// False if the triangle is degenerate in 3D or in UV.
+bool face_jacobian(const Vec3& x0, const Vec3& x1, const Vec3& x2, const std::array<Uv, 3>& q, double& det, double& K) {
+  const Vec3 e1 = x1 - x0, e2 = x2 - x0;
+  const double l1 = e1.norm();
+  const Vec3 n = OpenMesh::cross(e1, e2);
+  const double a2 = n.norm();
+  if (!(a2 > 0.0) || !(l1 > 0.0)) return false;
+  // The triangle in its own plane: p1 = (l1, 0), p2 = (px, py), py > 0.
+  const Vec3 t1 = e1 / l1, t2 = OpenMesh::cross(n / a2, t1);
+  const double px = OpenMesh::dot(e2, t1), py = OpenMesh::dot(e2, t2);
+  const double q1u = q[1][0] - q[0][0], q1v = q[1][1] - q[0][1], q2u = q[2][0] - q[0][0], q2v = q[2][1] - q[0][1];
+  // J = [q1 q2] [p1 p2]^-1, [p1 p2]^-1 = [[1/l1, -px/(l1 py)], [0, 1/py]].
+  const double a = q1u / l1, bb = (q2u - q1u * px / l1) / py;
+  const double c = q1v / l1, d = (q2v - q1v * px / l1) / py;
+  det = a * d - bb * c;
+  const double E = a * a + bb * bb + c * c + d * d;
+  const double sum = std::sqrt(E + 2.0 * std::abs(det)), diff = std::sqrt(std::max(0.0, E - 2.0 * std::abs(det)));
+  if (!(sum - diff > 0.0) || det == 0.0 || !std::isfinite(sum)) return false;
+  K = (sum + diff) / (sum - diff);
+  return true;
+}
+
+// UV of every anchor corner (per disk vertex) for the anchors in `anchor` (per input face
+// zero: its face and anchor vertex), carried around each anchor by transport.
+struct AnchorValues {
+  std::vector<char> has;
+  std::vector<Uv> value;
+};
+AnchorValues anchor_values(const Stages& s, const std::vector<std::pair<int, int>>& face_anchor, int skip) {
+  AnchorValues r;
+  r.has.assign(s.disk.n, 0);
+  r.value.resize(s.disk.n);
+  std::vector<std::pair<int, Uv>> vals;
+  for (int i = 0; i < static_cast<int>(face_anchor.size()); ++i) {
+    if (i == skip) continue;
+    const int p = s.w.tripod_of_face[face_anchor[i].first];
+    if (!transport(s, face_anchor[i].second, p, tripod_uv(s, p), vals))
+      throw SolverError("anchor " + str(face_anchor[i].second) + ": the seam transitions around it do not fix its zero");
+    for (const auto& [d, v] : vals) r.has[d] = 1, r.value[d] = v;
+  }
+  return r;
+}
+
+// What moving zero i (of split face f) onto its corner x does to the input faces around the
+// corners of f, the other zeros staying on their anchors: (faces that flip or degenerate,
+// largest K).  Smaller is better.
+std::pair<int, double> anchor_score(const TriMesh& mesh, const Connectivity& conn, const Stages& s,
+                                    const std::vector<std::pair<int, int>>& face_anchor, int i, int x) {
+  const Working& w = s.w;
+  const Connectivity& wc = w.conn;
+  const int f = face_anchor[i].first;
+  const int p = w.tripod_of_face[f];
+  const Uv P = tripod_uv(s, p);
+  const AnchorValues others = anchor_values(s, face_anchor, i);
+  std::vector<std::pair<int, Uv>> mine;
+  const auto worst_case = std::make_pair(std::numeric_limits<int>::max(), std::numeric_limits<double>::infinity());
+  if (!transport(s, x, p, P, mine)) return worst_case;
+  std::map<int, int> zero_of_face;  // split input face -> its index in face_anchor
+  for (int j = 0; j < static_cast<int>(face_anchor.size()); ++j) zero_of_face[face_anchor[j].first] = j;
+  std::set<int> faces;
+  for (int y : conn.face_vertices[f])
+    for (int k = conn.star_begin[y]; k < conn.star_begin[y + 1]; ++k) faces.insert(conn.star_face[k]);
+  int bad = 0;
+  double worst = 1.0;
+  for (int g : faces) {
+    int own_anchor = -1, src = g, pg = -1;
+    const auto it = zero_of_face.find(g);
+    if (it != zero_of_face.end()) {
+      own_anchor = it->second == i ? x : face_anchor[it->second].second;
+      pg = w.tripod_of_face[g];
+      src = sub_face_opposite(wc, pg, own_anchor);
+    }
+    std::array<Uv, 3> q{};
+    for (int c = 0; c < 3; ++c) {
+      const int y = conn.face_vertices[g][c];
+      if (y == own_anchor) {
+        q[c] = tripod_uv(s, pg);
+        continue;
+      }
+      const int ci = corner_of(wc, src, y);
+      if (ci < 0) return worst_case;
+      const int d = s.disk.corner[src][ci];
+      q[c] = others.has[d] ? others.value[d] : s.z[d];
+      if (y == x)
+        for (const auto& [dv, val] : mine)
+          if (dv == d) q[c] = val;
+    }
+    const auto& fv = conn.face_vertices[g];
+    double det = 0.0, K = 0.0;
+    if (!face_jacobian(point(mesh, fv[0]), point(mesh, fv[1]), point(mesh, fv[2]), q, det, K) || det < 0.0) {
+      ++bad;
+      continue;
+    }
+    worst = std::max(worst, K);
+  }
+  return {bad, worst};
+}
+
+// Conformal relaxation around the anchors (output stage, on the input mesh).  Moving a zero onto
+// its anchor leaves the anchor's rings stretched; here the UVs of the vertices within `rings`
+// rings of an anchor (zeros and anchors stay fixed, so do the vertices further out) minimise the
+// conformal energy sum_t area_t |grad v - J grad u|^2 (LSCM with a fixed boundary).  Each free
+// vertex y has one unknown z_y in a reference chart and every corner of y is
+// s_c z_y + c_c, with s_c, c_c its fixed chart change, so the seam transitions stay exact.
+void relax_anchors(const TriMesh& mesh, const Connectivity& conn, const std::vector<char>& fixed_vertex,
+                   const std::vector<int>& anchors, const std::vector<int>& seam_arc, const std::vector<SeamArc>& arcs,
+                   int rings, std::vector<std::array<std::array<double, 2>, 3>>& corner_uv) {
+  if (rings <= 0 || anchors.empty()) return;
+  std::vector<int> ring(conn.n_vertices, -1);
+  std::vector<int> queue;
+  for (int m : anchors) ring[m] = 0, queue.push_back(m);
+  for (size_t i = 0; i < queue.size(); ++i) {
+    const int v = queue[i];
+    if (ring[v] >= rings) continue;
+    for (int k = conn.star_begin[v]; k < conn.star_begin[v + 1]; ++k)
+      if (ring[conn.star_nbr[k]] < 0) ring[conn.star_nbr[k]] = ring[v] + 1, queue.push_back(conn.star_nbr[k]);
+  }
+  std::vector<int> unknown(conn.n_vertices, -1);
+  int n = 0;
+  for (int v = 0; v < conn.n_vertices; ++v)
+    if (ring[v] >= 1 && !fixed_vertex[v]) unknown[v] = n++;
+  if (n == 0) return;
+  // Chart change of every corner of a free vertex: walk its star, crossing seam spokes.
+  std::vector<std::array<double, 3>> sign(conn.n_faces, {1.0, 1.0, 1.0});
+  std::vector<std::array<Uv, 3>> offset(conn.n_faces);
+  for (int y = 0; y < conn.n_vertices; ++y) {
+    if (unknown[y] < 0) continue;
+    const int b = conn.star_begin[y], deg = conn.valence(y);
+    double sg = 1.0;
+    const int f0 = conn.star_face[b];
+    const Uv ref = corner_uv[f0][corner_of(conn, f0, y)];
+    for (int k = 0; k < deg; ++k) {
+      if (k > 0) {
+        const int a = seam_arc[conn.star_spoke[b + k]];
+        if (a >= 0) sg *= arcs[a].sign;
+      }
+      const int f = conn.star_face[b + k], i = corner_of(conn, f, y);
+      sign[f][i] = sg;
+      offset[f][i] = {corner_uv[f][i][0] - sg * ref[0], corner_uv[f][i][1] - sg * ref[1]};
+    }
+    const int a0 = seam_arc[conn.star_spoke[b]];
+    if ((a0 >= 0 ? sg * arcs[a0].sign : sg) != 1.0)
+      throw SolverError("relaxation: the seam signs around vertex " + str(y) + " do not close (a zero off the seam?)");
+  }
+  // Residual per face: sqrt(area) (grad v - J grad u) in the face's own frame, 2 rows.
+  std::vector<Eigen::Triplet<double>> mt;
+  std::vector<double> rhs;
+  int row = 0;
+  for (int f = 0; f < conn.n_faces; ++f) {
+    const auto& fv = conn.face_vertices[f];
+    if (unknown[fv[0]] < 0 && unknown[fv[1]] < 0 && unknown[fv[2]] < 0) continue;
+    const Vec3 x0 = point(mesh, fv[0]), e1 = point(mesh, fv[1]) - x0, e2 = point(mesh, fv[2]) - x0;
+    const double l1 = e1.norm();
+    const Vec3 nn = OpenMesh::cross(e1, e2);
+    const double a2 = nn.norm();
+    const Vec3 t1 = e1 / l1, t2 = OpenMesh::cross(nn / a2, t1);
+    const double p[3][2] = {{0.0, 0.0}, {l1, 0.0}, {OpenMesh::dot(e2, t1), OpenMesh::dot(e2, t2)}};
+    const double w = std::sqrt(0.5 * a2);
+    double g[3][2];
+    for (int i = 0; i < 3; ++i) {
+      // grad phi_i = rot90(p_{i+2} - p_{i+1}) / (2 A), counter-clockwise.
+      const double ex = p[(i + 2) % 3][0] - p[(i + 1) % 3][0], ey = p[(i + 2) % 3][1] - p[(i + 1) % 3][1];
+      g[i][0] = -ey / a2, g[i][1] = ex / a2;
+    }
+    // r_x = sum_i g_ix v_i + g_iy u_i,  r_y = sum_i g_iy v_i - g_ix u_i.
+    double cst[2] = {0.0, 0.0};
+    for (int i = 0; i < 3; ++i) {
+      const double cu[2] = {w * g[i][1], -w * g[i][0]};  // coefficients of u_i in r_x, r_y
+      const double cv[2] = {w * g[i][0], w * g[i][1]};   // coefficients of v_i
+      const int uk = unknown[fv[i]];
+      const Uv val = uk >= 0 ? offset[f][i] : corner_uv[f][i];
+      for (int r = 0; r < 2; ++r) {
+        cst[r] += cu[r] * val[0] + cv[r] * val[1];
+        if (uk >= 0) {
+          mt.emplace_back(row + r, 2 * uk, cu[r] * sign[f][i]);
+          mt.emplace_back(row + r, 2 * uk + 1, cv[r] * sign[f][i]);
+        }
+      }
+    }
+    rhs.push_back(-cst[0]);
+    rhs.push_back(-cst[1]);
+    row += 2;
+  }
+  Eigen::SparseMatrix<double> M(row, 2 * n);
+  M.setFromTriplets(mt.begin(), mt.end());
+  const Eigen::Map<const Eigen::VectorXd> b(rhs.data(), row);
+  const Eigen::SparseMatrix<double> Mt = M.transpose();
+  const Eigen::SparseMatrix<double> A = Mt * M;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+  if (ldlt.info() != Eigen::Success) throw SolverError("relaxation: factorisation failed");
+  const Eigen::VectorXd x = ldlt.solve(Mt * b);
+  if (ldlt.info() != Eigen::Success || !x.allFinite()) throw SolverError("relaxation: the solution is not finite");
+  for (int f = 0; f < conn.n_faces; ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int uk = unknown[conn.face_vertices[f][i]];
+      if (uk < 0) continue;
+      corner_uv[f][i] = {sign[f][i] * x[2 * uk] + offset[f][i][0], sign[f][i] * x[2 * uk + 1] + offset[f][i][1]};
+    }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+CutCheck check_cut(const Connectivity& conn, const std::vector<char>& cut) {
+  if (static_cast<int>(cut.size()) != conn.n_edges)
+    throw InvalidInput("check_cut: " + str(static_cast<int>(cut.size())) + " flags for " + str(conn.n_edges) + " edges");
+  CutCheck r;
+  long long vertices = 0, edges = conn.n_edges;
+  std::vector<int> degree(conn.n_vertices, 0);
+  for (int e = 0; e < conn.n_edges; ++e)
+    if (cut[e]) ++edges, ++degree[conn.edge_vertices[e][0]], ++degree[conn.edge_vertices[e][1]];
+  for (int v = 0; v < conn.n_vertices; ++v) vertices += std::max(1, degree[v]);
+  r.euler_characteristic = static_cast<int>(vertices - edges + conn.n_faces);
+  DisjointSets ds(conn.n_faces);
+  int comps = conn.n_faces;
+  for (int e = 0; e < conn.n_edges; ++e)
+    if (!cut[e] && ds.unite(conn.edge_faces[e][0], conn.edge_faces[e][1])) --comps;
+  r.components = comps;
+  return r;
+}
+
+UvMetrics uv_metrics(const TriMesh& mesh, const Connectivity& conn,
+                     const std::vector<std::array<std::array<double, 2>, 3>>& corner_uv, const std::vector<SeamArc>& arcs) {
+  if (static_cast<int>(corner_uv.size()) != conn.n_faces || static_cast<int>(mesh.n_faces()) != conn.n_faces)
+    throw InvalidInput("uv_metrics: " + str(static_cast<int>(corner_uv.size())) + " UV faces for " + str(conn.n_faces) + " faces");
+  UvMetrics m;
+  const int nf = conn.n_faces;
+  std::vector<double> K(nf), det(nf), area3(nf), areauv(nf);
+  double umin = std::numeric_limits<double>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
+  int positive = 0, negative = 0;
+  for (int f = 0; f < nf; ++f) {
+    const auto& fv = conn.face_vertices[f];
+    const auto& q = corner_uv[f];
+    for (const auto& z : q) {
+      if (!std::isfinite(z[0]) || !std::isfinite(z[1])) throw SolverError("uv_metrics: face " + str(f) + " has a non-finite UV");
+      umin = std::min(umin, z[0]), umax = std::max(umax, z[0]), vmin = std::min(vmin, z[1]), vmax = std::max(vmax, z[1]);
+    }
+    const Vec3 x0 = point(mesh, fv[0]), x1 = point(mesh, fv[1]), x2 = point(mesh, fv[2]);
+    double dt = 0.0;
+    if (!face_jacobian(x0, x1, x2, q, dt, K[f])) throw SolverError("uv_metrics: face " + str(f) + " is degenerate (in 3D or in UV)");
+    det[f] = dt;
+    area3[f] = 0.5 * OpenMesh::cross(x1 - x0, x2 - x0).norm();
+    areauv[f] = 0.5 * std::abs((q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[1][1] - q[0][1]) * (q[2][0] - q[0][0]));
+    (dt > 0.0 ? positive : negative)++;
+  }
+  m.flipped_faces = std::min(positive, negative);
+  double wsum = 0.0, asum3 = 0.0, asumuv = 0.0;
+  for (int f = 0; f < nf; ++f) {
+    wsum += area3[f] * K[f];
+    asum3 += area3[f];
+    asumuv += areauv[f];
+    m.qc_max = std::max(m.qc_max, K[f]);
+  }
+  m.qc_mean = wsum / asum3;
+  std::vector<double> sorted = K;
+  std::sort(sorted.begin(), sorted.end());
+  const int rank = std::max(1, static_cast<int>(std::ceil(0.95 * nf)));
+  m.qc_p95 = sorted[rank - 1];
+  double mean = 0.0, sq = 0.0;
+  for (int f = 0; f < nf; ++f) {
+    const double lr = std::log((areauv[f] / asumuv) / (area3[f] / asum3));
+    mean += lr;
+    sq += lr * lr;
+  }
+  mean /= nf;
+  m.area_distortion = std::sqrt(std::max(0.0, sq / nf - mean * mean));
+
+  const double diag = std::hypot(umax - umin, vmax - vmin);
+  if (!(diag > 0.0)) throw SolverError("uv_metrics: the UV bounding box is empty");
+  for (const SeamArc& arc : arcs) {
+    if (arc.vertices.size() != arc.edges.size() + 1) throw InvalidInput("uv_metrics: seam arc vertices and edges do not match");
+    for (size_t i = 0; i < arc.edges.size(); ++i) {
+      ++m.seam_edges;
+      const int a = arc.vertices[i], b = arc.vertices[i + 1];
+      const auto [fl, fr] = left_right(conn, arc.edges[i], a, b);
+      const auto& zl = corner_uv[fl];
+      const auto& zr = corner_uv[fr];
+      const Uv la = zl[corner_of(conn, fl, a)], lb = zl[corner_of(conn, fl, b)];
+      const Uv ra = zr[corner_of(conn, fr, a)], rb = zr[corner_of(conn, fr, b)];
+      const double len_l = std::hypot(lb[0] - la[0], lb[1] - la[1]), len_r = std::hypot(rb[0] - ra[0], rb[1] - ra[1]);
+      if (std::max(len_l, len_r) > 0.0) {
+        if (!(std::min(len_l, len_r) > 0.0)) throw SolverError("uv_metrics: seam edge " + str(arc.edges[i]) + " has zero UV length on one side");
+        m.seam_length_ratio_max = std::max(m.seam_length_ratio_max, std::max(len_l, len_r) / std::min(len_l, len_r));
+      }
+      for (const auto& [l, r] : {std::make_pair(la, ra), std::make_pair(lb, rb)}) {
+        const double eu = r[0] - (arc.sign * l[0] + arc.offset[0]), ev = r[1] - (arc.sign * l[1] + arc.offset[1]);
+        m.seam_transition_error_max = std::max(m.seam_transition_error_max, std::hypot(eu, ev) / diag);
+      }
+    }
+  }
+  return m;
+}
+
+NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
+                                        const std::vector<Singularity>& zeros, double tau,
+                                        const NaturalCoordsOptions& opts) {
+  // ---- validation -----------------------------------------------------------------------
+  if (opts.v_method == VMethod::Dual) throw InvalidInput("v method dual is not implemented yet");
+  if (static_cast<int>(mesh.n_vertices()) != conn.n_vertices || static_cast<int>(mesh.n_faces()) != conn.n_faces ||
+      static_cast<int>(mesh.n_edges()) != conn.n_edges)
+    throw InvalidInput("natural_coordinates: the connectivity does not describe the mesh");
+  if (static_cast<int>(F.size()) != conn.n_edges)
+    throw InvalidInput("natural_coordinates: " + str(static_cast<int>(F.size())) + " foliation values for " + str(conn.n_edges) + " edges");
+  if (!std::isfinite(tau) || tau < 0.0) throw InvalidInput("natural_coordinates: tolerance tau must be finite and >= 0");
+  if (!(opts.consistency_tolerance > 0.0)) throw InvalidInput("natural_coordinates: consistency_tolerance must be > 0");
+  double Fmax = 0.0;
+  for (int e = 0; e < conn.n_edges; ++e) {
+    if (!std::isfinite(F[e]) || F[e] < -tau) throw InvalidInput("foliation value of edge " + str(e) + " is negative or not finite");
+    Fmax = std::max(Fmax, F[e]);
+  }
+  if (!(Fmax > 0.0)) throw InvalidInput("the foliation is zero on every edge");
+  const Classification cls = classify(conn, F, tau);
+  if (cls.invalid_faces > 0) throw InvalidInput("the foliation breaks a triangle inequality on " + str(cls.invalid_faces) + " faces");
+  if (!cls.poles.empty())
+    throw InvalidInput("the foliation has " + str(static_cast<int>(cls.poles.size())) + " poles (first: " +
+                       (cls.poles[0].is_face ? "face " : "vertex ") + str(cls.poles[0].id) +
+                       "); natural coordinates need a pole-free harmonic foliation");
+  {
+    auto key = [](const Singularity& s) { return std::make_tuple(s.is_face, s.id, s.index); };
+    std::set<std::tuple<bool, int, int>> given, found;
+    for (const auto& s : zeros) given.insert(key(s));
+    for (const auto& s : cls.zeros) found.insert(key(s));
+    if (given != found || given.size() != zeros.size())
+      throw InvalidInput("the zeros given (" + str(static_cast<int>(zeros.size())) + ") are not the zeros of the foliation (" +
+                         str(static_cast<int>(cls.zeros.size())) + " found with this tau)");
+  }
+
+  NaturalCoordsResult out;
+  // ---- zeros and anchors ----------------------------------------------------------------
+  out.zeros.resize(zeros.size());
+  std::vector<char> anchored(conn.n_vertices, 0);
+  for (size_t i = 0; i < zeros.size(); ++i) {
+    ZeroPoint& z = out.zeros[i];
+    z.index = zeros[i].index;
+    z.in_face = zeros[i].is_face;
+    if (z.in_face) continue;
+    z.vertex = zeros[i].id;
+    const Vec3 p = point(mesh, z.vertex);
+    z.position = {p[0], p[1], p[2]};
+    anchored[z.vertex] = 1;
+  }
+  // Face zeros: exact position by the Gergonne rule; snapped ones first (they may share a vertex
+  // with another zero: it is then a zero of higher order), then anchors by the tripod rule.
+  for (size_t i = 0; i < zeros.size(); ++i) {
+    ZeroPoint& z = out.zeros[i];
+    if (!z.in_face) continue;
+    z.face = zeros[i].id;
+    z.tripod = tripod_values(conn, F, z.face);
+    if (!(std::max({z.tripod[0], z.tripod[1], z.tripod[2]}) > 0.0))
+      throw InvalidInput("zero face " + str(z.face) + " is degenerate (all its values are 0)");
+    int smallest = 0;
+    for (int k = 1; k < 3; ++k)
+      if (z.tripod[k] < z.tripod[smallest]) smallest = k;
+    Vec3 p(0, 0, 0);
+    if (z.tripod[smallest] <= opts.zero_snap_tolerance * Fmax) {
+      z.snapped = true;
+      z.vertex = conn.face_vertices[z.face][smallest];
+      z.barycentric = {0.0, 0.0, 0.0};
+      z.barycentric[smallest] = 1.0;
+      p = point(mesh, z.vertex);
+    } else {
+      // Gergonne rule: barycentric (1/x_i : 1/x_j : 1/x_k).
+      const double s = 1.0 / z.tripod[0] + 1.0 / z.tripod[1] + 1.0 / z.tripod[2];
+      for (int k = 0; k < 3; ++k) {
+        z.barycentric[k] = (1.0 / z.tripod[k]) / s;
+        p += point(mesh, conn.face_vertices[z.face][k]) * z.barycentric[k];
+      }
+    }
+    z.position = {p[0], p[1], p[2]};
+  }
+  for (const auto& z : out.zeros)
+    if (z.snapped) anchored[z.vertex] = 1;
+  for (auto& z : out.zeros) {
+    if (!z.in_face || z.snapped) continue;
+    int best = -1;
+    for (int k = 0; k < 3; ++k)
+      if (!anchored[conn.face_vertices[z.face][k]] && (best < 0 || z.tripod[k] < z.tripod[best])) best = k;
+    if (best < 0) throw SolverError("zero face " + str(z.face) + ": every corner already holds a zero");
+    z.vertex = conn.face_vertices[z.face][best];
+    anchored[z.vertex] = 1;
+  }
+
+  // ---- stages 1-4, then the anchors that distort their neighbourhood least ----------------
+  const double tol = opts.consistency_tolerance * Fmax;
+  Stages st = run_stages(mesh, conn, F, out.zeros, tau, tol, Fmax);
+  {
+    // Two sweeps of a greedy choice, each zero against the others' current anchors.
+    std::vector<int> which;
+    std::vector<std::pair<int, int>> face_anchor;
+    for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i)
+      if (out.zeros[i].in_face && !out.zeros[i].snapped) {
+        which.push_back(i);
+        face_anchor.push_back({out.zeros[i].face, out.zeros[i].vertex});
+      }
+    bool changed = false;
+    for (int sweep = 0; sweep < 2; ++sweep)
+      for (int i = 0; i < static_cast<int>(which.size()); ++i) {
+        ZeroPoint& zp = out.zeros[which[i]];
+        int best = zp.vertex;
+        auto best_score = anchor_score(mesh, conn, st, face_anchor, i, zp.vertex);
+        for (int x : conn.face_vertices[zp.face]) {
+          if (x == zp.vertex || anchored[x]) continue;
+          const auto score = anchor_score(mesh, conn, st, face_anchor, i, x);
+          if (score < best_score) best_score = score, best = x;
+        }
+        if (best != zp.vertex) {
+          anchored[zp.vertex] = 0;
+          anchored[best] = 1;
+          zp.vertex = best;
+          face_anchor[i].second = best;
+          changed = true;
+        }
+      }
+    // The working mesh is the same; only the tripod edge on the cut changes, so u and v are
+    // the same functions in other charts.
+    if (changed) st = run_stages(mesh, conn, F, out.zeros, tau, tol, Fmax);
+  }
+  const Working& w = st.w;
+  const Connectivity& wc = w.conn;
+  const Disk& disk = st.disk;
+  const std::vector<Uv>& z = st.z;
+  const std::vector<Arc>& arcs = st.arcs;
+  out.working_vertices = wc.n_vertices;
+  out.working_faces = wc.n_faces;
+  out.u_integration_residual = st.u_residual / Fmax;
+  out.u_transition_error = st.u_transition / Fmax;
+
+  // ---- output on the input mesh -------------------------------------------------------------
+  // Anchor corners take the zero's UV, carried chart to chart around the anchor.
+  std::vector<char> has_anchor_value(disk.n, 0);
+  std::vector<Uv> anchor_value(disk.n);
+  for (auto& zp : out.zeros) {
+    if (!zp.in_face || zp.snapped) {
+      const int f = wc.star_face[wc.star_begin[zp.vertex]];
+      zp.uv = z[disk.corner[f][corner_of(wc, f, zp.vertex)]];
+      continue;
+    }
+    const int p = w.tripod_of_face[zp.face];
+    zp.uv = tripod_uv(st, p);
+    std::vector<std::pair<int, Uv>> values;
+    if (!transport(st, zp.vertex, p, zp.uv, values))
+      throw SolverError("anchor " + str(zp.vertex) + ": the seam transitions around it do not fix its zero");
+    for (const auto& [d, val] : values) {
+      has_anchor_value[d] = 1;
+      anchor_value[d] = val;
+    }
+  }
+
+  out.corner_uv.resize(conn.n_faces);
+  for (int f = 0; f < conn.n_faces; ++f) {
+    const int p = w.tripod_of_face[f];
+    const int anchor = p >= 0 ? w.anchor[p] : -1, sub = source_face(w, f);
+    for (int i = 0; i < 3; ++i) {
+      const int x = conn.face_vertices[f][i];
+      if (x == anchor) {
+        out.corner_uv[f][i] = tripod_uv(st, p);
+        continue;
+      }
+      const int ci = corner_of(wc, sub, x);
+      if (ci < 0) throw SolverError("output: input face " + str(f) + " has no working corner at vertex " + str(x));
+      const int d = disk.corner[sub][ci];
+      out.corner_uv[f][i] = has_anchor_value[d] ? anchor_value[d] : z[d];
+      if (has_anchor_value[d])
+        out.anchor_shift_max = std::max(out.anchor_shift_max, std::hypot(anchor_value[d][0] - z[d][0], anchor_value[d][1] - z[d][1]));
+    }
+  }
+  out.anchor_shift_max /= st.uv_scale;
+
+  // Seam: working cut edges that are input edges (the tripod edges p - m drop out).
+  out.seam_arc_of_edge.assign(conn.n_edges, -1);
+  for (const Arc& a : arcs) {
+    SeamArc s;
+    s.sign = a.sign;
+    s.offset = {a.cu, a.cv};
+    for (size_t i = 0; i < a.edges.size(); ++i) {
+      if (a.edges[i] >= conn.n_edges) continue;  // p - m
+      if (s.vertices.empty()) s.vertices.push_back(a.vertices[i]);
+      else if (s.vertices.back() != a.vertices[i]) throw SolverError("seam arc is broken by a tripod edge inside it");
+      s.edges.push_back(a.edges[i]);
+      s.vertices.push_back(a.vertices[i + 1]);
+    }
+    if (s.edges.empty()) continue;
+    for (int e : s.edges) out.seam_arc_of_edge[e] = static_cast<int>(out.seam_arcs.size());
+    out.seam_arcs.push_back(std::move(s));
+  }
+  std::vector<char> seam(conn.n_edges, 0);
+  for (int e = 0; e < conn.n_edges; ++e)
+    if (out.seam_arc_of_edge[e] >= 0) {
+      seam[e] = 1;
+      out.seam_edges.push_back(e);
+    }
+  out.cut = check_cut(conn, seam);
+  out.cut_euler_characteristic = out.cut.euler_characteristic;
+  out.cut_connected = out.cut.components == 1;
+  if (!out.cut.is_disk()) throw SolverError("the seam does not cut the input mesh into a disk");
+
+  // ---- conformal relaxation around the anchors ------------------------------------------
+  {
+    std::vector<char> fixed(conn.n_vertices, 0);
+    std::vector<int> anchors;
+    for (const auto& zp : out.zeros) {
+      fixed[zp.vertex] = 1;
+      if (zp.in_face && !zp.snapped) anchors.push_back(zp.vertex);
+    }
+    relax_anchors(mesh, conn, fixed, anchors, out.seam_arc_of_edge, out.seam_arcs, opts.anchor_relax_rings, out.corner_uv);
+  }
+
+  // ---- metrics, with the orientation that makes most faces positive -----------------------
+  out.metrics = uv_metrics(mesh, conn, out.corner_uv, out.seam_arcs);
+  {
+    int negative = 0;
+    for (int f = 0; f < conn.n_faces; ++f) {
+      const auto& q = out.corner_uv[f];
+      const double cr = (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[1][1] - q[0][1]) * (q[2][0] - q[0][0]);
+      negative += cr < 0.0;
+    }
+    if (2 * negative > conn.n_faces) {
+      for (auto& q : out.corner_uv)
+        for (auto& c : q) c[1] = -c[1];
+      for (auto& s : out.seam_arcs) s.offset[1] = -s.offset[1];
+      for (auto& zp : out.zeros) zp.uv[1] = -zp.uv[1];
+    }
+  }
+  return out;
+}
+
+}  // namespace hqd
