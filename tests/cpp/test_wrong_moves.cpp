@@ -1,8 +1,8 @@
-// A tempting generalization of the Whitehead move that ALGORITHM.md Sec. 3 rules out:
-// decreasing the two sectors on either side of a zero spoke.  It keeps every triangle valid,
-// decreases the energy and keeps the index sum; what it breaks is the foliation's class, which
-// the class test (odd_path_measure) sees.  The same harness with the correct rule keeps the
-// class, so the test can fail either way.
+// The two tempting generalizations of the Whitehead move that ALGORITHM.md Sec. 3 rules out:
+// decreasing the two sectors on either side of a zero spoke, and two opposite sectors of a
+// double zero.  Both keep every triangle valid and the index sum; what they break is the
+// foliation's class, which the class test (odd_path_measure) sees.  The correct rule keeps the
+// class in the same harness, so the tests can fail either way.
 #include "support.h"
 
 #include "hqd/generate.h"
@@ -110,4 +110,52 @@ TEST(WrongMoves, DecreasingAcrossAZeroSpokeChangesTheClass) {
   EXPECT_EQ(classify(c, bad.F, tau).invalid_faces, 0);    // validity does not see it
   EXPECT_EQ(classify(c, bad.F, tau).index_sum, 0);        // nor the index sum
   EXPECT_GT(std::abs(odd_path_measure(c, bad.F, rungs) - 1.0), 1e-3);  // the class test does
+}
+
+// The second wrong rule: decreasing two opposite sectors of a double zero.  Four tight corners
+// survive, so every triangle stays valid; re-diffusing reaches the same energy and no pole.
+// Only the class test sees that the saddle slid: the loop's transverse measure moved off w.
+TEST(WrongMoves, DecreasingOppositeSectorsOfADoubleZeroChangesTheClass) {
+  const auto L = test::load_tri_mesh(generate_surface({2, 12}));
+  const auto c = build_connectivity(L.mesh);
+  const auto loops = admissible_configurations(L.mesh, c, 2, 1, 1).at(0);
+  ASSERT_EQ(loops.size(), 1u);
+  FoliateOptions o;
+  o.diffusion.tolerance = 1e-9;
+  const auto r = foliate(L.mesh, L.report, loops, o);
+  const double w = loops[0].weight;
+  ASSERT_TRUE(r.singularities.poles.empty());
+  EXPECT_NEAR(odd_path_measure(c, r.diffusion.values, r.loops[0].rungs), w, 1e-7 * w);
+  int tried = 0;
+  for (const auto& z : r.singularities.zeros) {
+    if (z.is_face || z.index != -2) continue;
+    const int v = z.id, b = c.star_begin[v], n = c.valence(v);
+    const auto secs = sectors(c, r.diffusion.values, v, r.tau);
+    ASSERT_EQ(secs.size(), 4u);
+    for (int pair = 0; pair < 2; ++pair) {
+      auto F = r.diffusion.values;
+      std::vector<char> D(n, 0);
+      for (int s : {pair, pair + 2})
+        for (int j = 0; j < secs[s].second; ++j) D[(secs[s].first + j) % n] = 1;
+      double dmax = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < n; ++k)
+        if (D[k]) {
+          dmax = std::min(dmax, F[c.star_spoke[b + k]]);
+          if (D[(k + 1) % n])
+            dmax = std::min(dmax, 0.5 * (F[c.star_spoke[b + k]] + F[c.star_spoke[b + (k + 1) % n]] - F[c.star_rim[b + k]]));
+        }
+      for (int k = 0; k < n; ++k) F[c.star_spoke[b + k]] += D[k] ? -0.5 * dmax : 0.5 * dmax;
+      EXPECT_EQ(classify(c, F, r.tau).invalid_faces, 0);  // validity does not see it
+      DiffusionOptions d;
+      d.method = DiffusionMethod::Gtp;
+      d.tolerance = 1e-9;
+      const auto again = diffuse(c, r.alpha, F, w, d);
+      const auto cls = classify(c, again.values, r.tau);
+      EXPECT_EQ(cls.index_sum, -4);                                           // nor the index sum
+      EXPECT_NEAR(again.energy, r.diffusion.energy, 1e-5 * r.diffusion.energy);  // nor the energy
+      EXPECT_GT(std::abs(odd_path_measure(c, again.values, r.loops[0].rungs) - w), 1e-6 * w);  // the class test does
+      ++tried;
+    }
+  }
+  EXPECT_GT(tried, 0) << "no double zero at a vertex in this configuration";
 }
