@@ -95,6 +95,7 @@ class Diffuser {
     for (int v = 0; v < c_.n_vertices; ++v) worst = std::max(worst, step_key(v));
     r.max_gradient = worst / wmax_;
     r.converged = !capped_ && worst <= threshold_;
+    r.hit_move_cap = capped_;
     r.values = std::move(F_);
     return r;
   }

@@ -34,8 +34,10 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
   r.diffusion = diffuse(r.conn, r.alpha, std::move(init.values), wmax, opts.diffusion);
   r.singularities = classify(r.conn, r.diffusion.values, r.tau);
   if (!r.diffusion.converged)
-    r.warnings.push_back("diffusion stopped at the move cap before converging (largest relative step " +
-                         std::to_string(r.diffusion.max_gradient) + ")");
+    r.warnings.push_back(std::string(r.diffusion.hit_move_cap
+                                         ? "diffusion stopped at the move cap before converging"
+                                         : "diffusion stalled: the moves left would create a pole and were deferred") +
+                         " (largest relative step " + std::to_string(r.diffusion.max_gradient) + ")");
   if (!r.singularities.poles.empty())
     r.warnings.push_back(std::to_string(r.singularities.poles.size()) + " poles remain: the foliation is not harmonic");
   r.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

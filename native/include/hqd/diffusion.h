@@ -64,6 +64,7 @@ struct DiffusionResult {
   double energy = 0.0;
   long long moves = 0;
   bool converged = false;
+  bool hit_move_cap = false;        ///< stopped by max_moves (else, unconverged means a deferred move)
   double max_gradient = 0.0;        ///< largest relative step left, as in the stopping rule
   StageStats stages[3];             ///< ThreeStep: stages 1-3; Gtp: stage 3 only
   std::vector<char> foliation_graph_vertices;  ///< ThreeStep: #V, 1 if unvisited after stage 1
