@@ -263,6 +263,9 @@ int cmd_param(int argc, char** argv) {
             << m.flipped_faces << " flipped, " << m.seam_edges << " seam edges, seam transition error "
             << m.seam_transition_error_max << "; wrote " << a.get("out") << "\n";
   for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
+  if (m.qc_max > 1e3)
+    std::cerr << "warning: some faces are nearly degenerate in UV (qc_max " << m.qc_max
+              << "): two zeros close together, a known defect of this preview\n";
   return 0;
 }
 

@@ -13,4 +13,11 @@ grep -q '"converged": true' "$tmp/report.json"
 # Automatic handle loops, no loops file.
 "$hqd" foliate "$tmp/g2.obj" --loops auto:handles --quiet | tee "$tmp/auto.txt"
 grep -q ", 2 loops, .* 0 poles, index sum -4," "$tmp/auto.txt"
-echo "2 passed, 0 failed"
+# Natural coordinates on a torus: an OBJ with per-corner vt and a seamless map.
+"$hqd" generate --genus 1 --resolution 12 --out "$tmp/torus.obj" >/dev/null
+"$hqd" param "$tmp/torus.obj" --loops auto --out "$tmp/torus_uv.obj" --report "$tmp/torus.json" --uv-svg "$tmp/torus.svg" --quiet
+[ "$(grep -c '^f ' "$tmp/torus_uv.obj")" -eq "$(grep -c '^f ' "$tmp/torus.obj")" ]
+grep -q '^vt ' "$tmp/torus_uv.obj"
+grep -q '"flipped_faces": 0' "$tmp/torus.json"
+grep -q '<svg' "$tmp/torus.svg"
+echo "3 passed, 0 failed"
