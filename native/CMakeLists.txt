@@ -15,13 +15,17 @@ add_library(hqd
   src/generate.cpp
   src/uv_output.cpp
   src/natural_coords.cpp
+  src/parameterize.cpp
+  src/report.cpp
 )
 target_include_directories(hqd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hqd PUBLIC OpenMeshCore Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(hqd PUBLIC OpenMeshCore Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)
 target_compile_definitions(hqd PUBLIC _USE_MATH_DEFINES)
+# Position-independent so the Python module (a shared object) can link the static library.
+set_target_properties(hqd PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(hqd PRIVATE -Wall -Wextra)
 
-add_executable(hqd_cli cli/main.cpp cli/report.cpp)
+add_executable(hqd_cli cli/main.cpp)
 set_target_properties(hqd_cli PROPERTIES OUTPUT_NAME hqd)
-target_link_libraries(hqd_cli PRIVATE hqd nlohmann_json::nlohmann_json)
+target_link_libraries(hqd_cli PRIVATE hqd)
 target_compile_options(hqd_cli PRIVATE -Wall -Wextra)

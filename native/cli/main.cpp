@@ -9,14 +9,14 @@
 //               [--report REPORT.json] [--uv-svg LAYOUT.svg]
 //
 // Exit codes: 0 ok, 2 bad input (one line "error: ..." on stderr), 1 internal error.
-#include "report.h"
-
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
 #include "hqd/natural_coords.h"
 #include "hqd/uv_output.h"
+#include "hqd/parameterize.h"
 #include "hqd/pipeline.h"
+#include "hqd/report.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/System/omstream.hh>
@@ -111,7 +111,7 @@ std::string one_mesh(const Args& a) {
 int cmd_info(int argc, char** argv) {
   Args a = parse(argc, argv, {}, {});
   const auto soup = hqd::read_soup(one_mesh(a));
-  std::cout << hqd::cli::mesh_report_json(hqd::check_soup(soup)).dump(2) << "\n";
+  std::cout << hqd::mesh_report_json(hqd::check_soup(soup)).dump(2) << "\n";
   return 0;
 }
 
@@ -135,12 +135,11 @@ int cmd_generate(int argc, char** argv) {
 std::vector<hqd::Loop> find_loops(const hqd::LoadedMesh& loaded, const std::string& mode, int count) {
   const int g = loaded.report.genus;
   const auto conn = hqd::build_connectivity(loaded.mesh);
-  if (mode == "handles" || mode == "tunnels") {
+  if (mode != "greedy") {
     hqd::AutoLoopOptions o;
-    o.mode = mode == "handles" ? hqd::AutoLoopMode::Handles : hqd::AutoLoopMode::Tunnels;
+    o.mode = hqd::parse_auto_loop_mode(mode);
     return hqd::automatic_loops(loaded.mesh, conn, g, o);
   }
-  if (mode != "greedy") throw hqd::InvalidInput("loop mode must be handles, tunnels or greedy, got '" + mode + "'");
   const int max_count = g == 1 ? 1 : 3 * g - 3;
   if (count < 1 || count > max_count)
     throw hqd::InvalidInput("--count must be between 1 and " + std::to_string(max_count) + " for genus " + std::to_string(g));
@@ -167,17 +166,19 @@ int cmd_loops(int argc, char** argv) {
 
 struct FoliateRun {
   hqd::LoadedMesh loaded;
-  hqd::FoliateResult result;
+  std::vector<hqd::Loop> loops;
+  hqd::FoliateOptions options;
   std::string method;
   bool quiet = false;
+  bool tty = false;
 };
 
-// Parses the options shared by foliate and param, loads the mesh and loops, runs the diffusion.
-FoliateRun run_foliate(const Args& a) {
+// Parses the options shared by foliate and param, loads the mesh and finds or reads the loops.
+FoliateRun prepare_foliate(const Args& a) {
   FoliateRun run;
   const std::string mesh_path = one_mesh(a);
   if (!a.has("loops")) throw hqd::InvalidInput("--loops LOOPS.json (or --loops auto) is required");
-  hqd::FoliateOptions o;
+  hqd::FoliateOptions& o = run.options;
   run.method = a.get("diffusion", "three-step");
   if (run.method == "three-step") o.diffusion.method = hqd::DiffusionMethod::ThreeStep;
   else if (run.method == "gtp") o.diffusion.method = hqd::DiffusionMethod::Gtp;
@@ -188,10 +189,11 @@ FoliateRun run_foliate(const Args& a) {
   }
   if (a.has("max-moves")) o.diffusion.max_moves = to_int(a.get("max-moves"), "--max-moves");
   run.quiet = a.has("quiet");
-  const bool tty = isatty(2);
+  run.tty = isatty(2);
   if (!run.quiet) {
     // At most five updates a second on a terminal (one line, redrawn), one every 5 s in a log.
     auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+    const bool tty = run.tty;
     o.diffusion.progress = [tty, last](const hqd::Progress& p) {
       const auto now = std::chrono::steady_clock::now();
       if (now - *last < std::chrono::milliseconds(tty ? 200 : 5000)) return true;
@@ -202,18 +204,15 @@ FoliateRun run_foliate(const Args& a) {
     };
   }
   run.loaded = hqd::load_mesh(mesh_path);
-  // --loops auto[:handles|tunnels] finds them; anything else is a loops file.
+  // --loops auto[:handles|tunnels|greedy] finds them; anything else is a loops file.
   const std::string loops_arg = a.get("loops");
-  const auto loops = loops_arg.rfind("auto", 0) == 0
-                         ? find_loops(run.loaded, loops_arg.size() > 5 ? loops_arg.substr(5) : "handles", 1)
-                         : hqd::read_loops_file(loops_arg);
-  run.result = hqd::foliate(run.loaded.mesh, run.loaded.report, loops, o);
-  if (!run.quiet && tty) std::fprintf(stderr, "\n");
+  run.loops = loops_arg.rfind("auto", 0) == 0
+                  ? find_loops(run.loaded, loops_arg.size() > 5 ? loops_arg.substr(5) : "handles", 1)
+                  : hqd::read_loops_file(loops_arg);
   return run;
 }
 
-void print_summary(const FoliateRun& run) {
-  const auto& r = run.result;
+void print_summary(const FoliateRun& run, const hqd::FoliateResult& r) {
   const auto& s = r.singularities;
   std::cout << "genus " << run.loaded.report.genus << ", " << run.loaded.report.vertices << " vertices, " << r.loops.size()
             << " loops, " << run.method << ": energy " << r.diffusion.energy << ", " << r.diffusion.moves << " moves, "
@@ -223,12 +222,14 @@ void print_summary(const FoliateRun& run) {
 
 int cmd_foliate(int argc, char** argv) {
   Args a = parse(argc, argv, {"quiet"}, {"loops", "diffusion", "tol", "max-moves", "report", "foliation-out"});
-  const auto run = run_foliate(a);
-  const auto report = hqd::cli::foliate_report_json(run.loaded.mesh, run.loaded.report, run.result, run.method);
+  const auto run = prepare_foliate(a);
+  const auto result = hqd::foliate(run.loaded.mesh, run.loaded.report, run.loops, run.options);
+  if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
+  const auto report = hqd::foliate_report_json(run.loaded.mesh, run.loaded.report, result, run.method);
   if (a.has("report")) write_json(report, a.get("report"));
-  if (a.has("foliation-out")) write_json(hqd::cli::foliation_values_json(run.result), a.get("foliation-out"));
-  print_summary(run);
-  for (const auto& w : run.result.warnings) std::cerr << "warning: " << w << "\n";
+  if (a.has("foliation-out")) write_json(hqd::foliation_values_json(result), a.get("foliation-out"));
+  print_summary(run, result);
+  for (const auto& w : result.warnings) std::cerr << "warning: " << w << "\n";
   return 0;
 }
 
@@ -236,36 +237,30 @@ int cmd_param(int argc, char** argv) {
   Args a = parse(argc, argv, {"quiet"},
                  {"loops", "diffusion", "tol", "max-moves", "v-method", "out", "report", "uv-svg"});
   if (!a.has("out")) throw hqd::InvalidInput("param needs --out OUT.obj");
-  hqd::NaturalCoordsOptions no;
+  hqd::ParameterizeOptions po;
   const std::string vm = a.get("v-method", "lsq");
-  if (vm == "lsq") no.v_method = hqd::VMethod::Lsq;
-  else if (vm == "dual") no.v_method = hqd::VMethod::Dual;
+  if (vm == "lsq") po.coords.v_method = hqd::VMethod::Lsq;
+  else if (vm == "dual") po.coords.v_method = hqd::VMethod::Dual;
   else throw hqd::InvalidInput("--v-method must be lsq or dual, got '" + vm + "'");
-  const auto run = run_foliate(a);
-  const auto& r = run.result;
-  if (!r.singularities.poles.empty())
-    throw hqd::SolverError(std::to_string(r.singularities.poles.size()) +
-                           " poles remain: the foliation is not harmonic, no natural coordinates");
-  const auto nc = hqd::natural_coordinates(run.loaded.mesh, r.conn, r.diffusion.values, r.singularities.zeros, r.tau, no);
+  const auto run = prepare_foliate(a);
+  po.foliate = run.options;
+  const auto r = hqd::parameterize(run.loaded.mesh, run.loaded.report, run.loops, po);
+  if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
+  const auto& nc = r.coords;
   hqd::write_obj_with_uvs(a.get("out"), run.loaded.mesh, nc.corner_uv);
   if (a.has("uv-svg")) {
     hqd::SvgOptions so;
     so.seam_edges = nc.seam_edges;
     for (const auto& z : nc.zeros) so.zero_vertices.push_back(z.vertex);
-    hqd::write_uv_svg(a.get("uv-svg"), r.conn, nc.corner_uv, so);
+    hqd::write_uv_svg(a.get("uv-svg"), r.foliation.conn, nc.corner_uv, so);
   }
-  auto report = hqd::cli::foliate_report_json(run.loaded.mesh, run.loaded.report, r, run.method);
-  report["uv"] = hqd::cli::uv_report_json(nc, vm);
-  if (a.has("report")) write_json(report, a.get("report"));
-  print_summary(run);
+  if (a.has("report")) write_json(hqd::parameterize_report_json(run.loaded.mesh, r, po), a.get("report"));
+  print_summary(run, r.foliation);
   const auto& m = nc.metrics;
   std::cout << "uv (" << vm << "): qc mean " << m.qc_mean << ", p95 " << m.qc_p95 << ", max " << m.qc_max << ", "
             << m.flipped_faces << " flipped, " << m.seam_edges << " seam edges, seam transition error "
             << m.seam_transition_error_max << "; wrote " << a.get("out") << "\n";
   for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
-  if (m.qc_max > 1e3)
-    std::cerr << "warning: some faces are nearly degenerate in UV (qc_max " << m.qc_max
-              << "): two zeros close together, a known defect of this preview\n";
   return 0;
 }
 

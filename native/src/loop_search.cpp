@@ -243,4 +243,18 @@ std::vector<Loop> automatic_loops(const TriMesh& mesh, const Connectivity& c, in
   return o.mode == AutoLoopMode::Handles ? handle_loops(mesh, c, genus, o) : tunnel_loops(mesh, c, genus, o);
 }
 
+AutoLoopMode parse_auto_loop_mode(const std::string& name) {
+  if (name == "handles") return AutoLoopMode::Handles;
+  if (name == "tunnels") return AutoLoopMode::Tunnels;
+  throw InvalidInput("loop mode must be handles or tunnels, got '" + name + "'");
+}
+
+const char* auto_loop_mode_name(AutoLoopMode mode) {
+  switch (mode) {
+    case AutoLoopMode::Handles: return "handles";
+    case AutoLoopMode::Tunnels: return "tunnels";
+  }
+  return "?";
+}
+
 }  // namespace hqd

@@ -291,6 +291,19 @@ TriMesh build_mesh(const MeshSoup& soup) {
   return mesh;
 }
 
+void validate_soup(const MeshSoup& soup) {
+  if (soup.triangles.empty()) throw InvalidInput("the mesh has no triangles");
+  const long long nv = static_cast<long long>(soup.points.size());
+  for (size_t f = 0; f < soup.triangles.size(); ++f)
+    for (int i : soup.triangles[f])
+      if (i < 0 || i >= nv)
+        throw InvalidInput("triangle " + std::to_string(f) + " refers to vertex " + std::to_string(i) + ", but there are " +
+                           std::to_string(nv) + " vertices");
+  for (size_t v = 0; v < soup.points.size(); ++v)
+    for (double x : soup.points[v])
+      if (!std::isfinite(x)) throw InvalidInput("vertex " + std::to_string(v) + " has a non-finite coordinate");
+}
+
 LoadedMesh load_mesh(const MeshSoup& soup) {
   LoadedMesh out;
   out.report = check_soup(soup);

@@ -15,6 +15,7 @@
 #include "hqd/loops.h"
 #include "hqd/mesh.h"
 
+#include <string>
 #include <vector>
 
 namespace hqd {
@@ -31,6 +32,10 @@ enum class AutoLoopMode {
   Handles,  ///< g short, disjoint, jointly non-separating loops
   Tunnels,  ///< g disjoint loops, the i-th crossing the i-th handle loop once
 };
+
+/// "handles" or "tunnels" -> the mode.  \throw InvalidInput naming the accepted modes.
+AutoLoopMode parse_auto_loop_mode(const std::string& name);
+const char* auto_loop_mode_name(AutoLoopMode mode);
 
 struct AutoLoopOptions {
   AutoLoopMode mode = AutoLoopMode::Handles;

@@ -51,6 +51,11 @@ struct MeshReport {
 /// Reads a mesh file into a soup.  \throw InvalidInput if the file is missing or does not parse.
 MeshSoup read_soup(const std::string& path);
 
+/// Checks a soup that did not come from a file (arrays from Python, generated data): at least
+/// one triangle, every index in range, every coordinate finite.
+/// \throw InvalidInput naming the first offending triangle or vertex.
+void validate_soup(const MeshSoup& soup);
+
 /// Runs every check on a soup.  Never throws on bad geometry; it counts it.
 MeshReport check_soup(const MeshSoup& soup);
 

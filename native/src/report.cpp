@@ -1,6 +1,6 @@
-#include "report.h"
+#include "hqd/report.h"
 
-namespace hqd::cli {
+namespace hqd {
 
 nlohmann::json mesh_report_json(const MeshReport& r) {
   return {{"vertices", r.vertices},
@@ -88,4 +88,16 @@ nlohmann::json uv_report_json(const NaturalCoordsResult& nc, const std::string& 
           {"cut_euler_characteristic", nc.cut.euler_characteristic}};
 }
 
-}  // namespace hqd::cli
+const char* diffusion_method_name(DiffusionMethod m) { return m == DiffusionMethod::Gtp ? "gtp" : "three-step"; }
+const char* v_method_name(VMethod m) { return m == VMethod::Dual ? "dual" : "lsq"; }
+
+nlohmann::json parameterize_report_json(const TriMesh& mesh, const ParameterizeResult& r, const ParameterizeOptions& o) {
+  auto j = foliate_report_json(mesh, r.mesh_report, r.foliation, diffusion_method_name(o.foliate.diffusion.method));
+  j["loops_source"] = r.automatic_loops ? std::string("auto:") + auto_loop_mode_name(o.auto_loops.mode) : "given";
+  j["uv"] = uv_report_json(r.coords, v_method_name(o.coords.v_method));
+  j["warnings"] = r.warnings;
+  j["timings_s"]["total"] = r.seconds_total;
+  return j;
+}
+
+}  // namespace hqd

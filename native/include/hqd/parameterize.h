@@ -1,0 +1,50 @@
+// hqd/parameterize.h -- the whole method in one call: mesh + loops -> conformal UVs and zeros.
+//
+// Zhao, Wang & Wang, Algorithm 4: admissible loops (Sec. 5.6, or found automatically, Sec. 5.7),
+// the harmonic foliation (Sec. 4, pipeline.h), its natural coordinates (Sec. 5,
+// natural_coords.h).  This is what the command-line tool's `param` and the Python module call.
+//
+// In:  a triangle soup (or an already checked mesh) and loops; an empty loop list means
+//      "find them" with `auto_loops`.
+// Out: `ParameterizeResult`: the mesh checks, the loops used, the foliation, the UVs per corner
+//      of the input's triangles, the zeros and the report (report.h renders it as JSON).
+// Errors are the library's (errors.h): InvalidInput / TopologyError for a bad mesh or loops
+// (the message names the problem), SolverError if the foliation keeps a pole or the natural
+// coordinates fail, Cancelled if the progress callback returns false.
+#pragma once
+
+#include "hqd/loop_search.h"
+#include "hqd/mesh_io.h"
+#include "hqd/natural_coords.h"
+#include "hqd/pipeline.h"
+
+#include <string>
+#include <vector>
+
+namespace hqd {
+
+struct ParameterizeOptions {
+  FoliateOptions foliate;        ///< diffusion method, tolerance, move cap, progress callback
+  NaturalCoordsOptions coords;   ///< v method and the natural coordinates' tolerances
+  AutoLoopOptions auto_loops;    ///< used when no loops are given
+};
+
+struct ParameterizeResult {
+  MeshReport mesh_report;
+  std::vector<Loop> loops;       ///< the loops used (given, or found)
+  bool automatic_loops = false;  ///< true if they were found by automatic_loops
+  FoliateResult foliation;
+  NaturalCoordsResult coords;    ///< corner_uv, seam, zeros, metrics
+  double seconds_total = 0.0;
+  std::vector<std::string> warnings;  ///< the foliation's warnings and the natural coordinates'
+};
+
+/// Checks the soup (check_soup + require_parameterizable), builds the mesh and runs everything.
+ParameterizeResult parameterize(const MeshSoup& soup, const std::vector<Loop>& loops,
+                                const ParameterizeOptions& opts = {});
+
+/// Same, on a mesh already loaded and checked (`report` from check_soup, parameterizable).
+ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
+                                const ParameterizeOptions& opts = {});
+
+}  // namespace hqd
