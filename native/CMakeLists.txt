@@ -29,3 +29,8 @@ add_executable(hqd_cli cli/main.cpp)
 set_target_properties(hqd_cli PROPERTIES OUTPUT_NAME hqd)
 target_link_libraries(hqd_cli PRIVATE hqd)
 target_compile_options(hqd_cli PRIVATE -Wall -Wextra)
+
+option(HQD_BUILD_PYTHON "Build the Python module hqd._native (needs pybind11 and Python headers)" ON)
+if(HQD_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -6,6 +6,8 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libopenmesh-dev libeigen3-dev nlohmann-json3-dev
   libgtest-dev
+  python3-dev pybind11-dev python3-numpy python3-pytest
+  blender
 )
 missing=()
 for p in "${packages[@]}"; do

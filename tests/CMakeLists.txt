@@ -18,3 +18,17 @@ add_test(NAME cli_bad_inputs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:hqd_cli> ${HQD_SHARED_MESHES})
 add_test(NAME cli_demo
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo.sh $<TARGET_FILE:hqd_cli>)
+
+# The Python module (pytest, with Debian's interpreter: the one the module is built for).
+if(TARGET hqd_python)
+  add_test(NAME python_module
+           COMMAND ${HQD_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;HQD_CLI=$<TARGET_FILE:hqd_cli>"
+                       TIMEOUT 600)
+endif()
+
+# The Blender add-on, in headless Blender.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/blender/CMakeLists.txt)
+  add_subdirectory(blender)
+endif()

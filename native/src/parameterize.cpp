@@ -32,6 +32,13 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   } else {
     r.loops = loops;
   }
+  const Connectivity conn = build_connectivity(mesh);
+  std::vector<int> uncut;
+  for (const auto& [a, b] : opts.uncut_edges) {
+    const int e = (a >= 0 && a < conn.n_vertices && b >= 0 && b < conn.n_vertices) ? conn.edge_between(a, b) : -1;
+    if (e < 0) throw InvalidInput("uncut edge (" + std::to_string(a) + ", " + std::to_string(b) + ") is not an edge of the mesh");
+    uncut.push_back(e);
+  }
   r.foliation = foliate(mesh, report, r.loops, opts.foliate);
   r.warnings = r.foliation.warnings;
   const auto& s = r.foliation.singularities;
@@ -41,6 +48,14 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   announce(opts, "natural coordinates", 0.0);
   r.coords = natural_coordinates(mesh, r.foliation.conn, r.foliation.diffusion.values, s.zeros, r.foliation.tau,
                                  opts.coords);
+  {
+    std::vector<char> on_seam(conn.n_edges, 0);
+    for (int e : r.coords.seam_edges) on_seam[e] = 1;
+    int crossed = 0;
+    for (int e : uncut) crossed += on_seam[e];
+    if (crossed > 0)
+      r.warnings.push_back("the seam runs along " + std::to_string(crossed) + " of the edges marked uncut");
+  }
   if (r.coords.metrics.qc_max > 1e3)
     r.warnings.push_back("some faces are nearly degenerate in UV (qc_max " + std::to_string(r.coords.metrics.qc_max) +
                          "): two zeros very close together");

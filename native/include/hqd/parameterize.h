@@ -18,6 +18,7 @@
 #include "hqd/natural_coords.h"
 #include "hqd/pipeline.h"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ struct ParameterizeOptions {
   FoliateOptions foliate;        ///< diffusion method, tolerance, move cap, progress callback
   NaturalCoordsOptions coords;   ///< v method and the natural coordinates' tolerances
   AutoLoopOptions auto_loops;    ///< used when no loops are given
+  /// Vertex pairs the seam must not use: the diagonals a caller added to split its quads and
+  /// ngons, so that each input polygon gets its UVs from one chart.  Each must be a mesh edge.
+  std::vector<std::array<int, 2>> uncut_edges;
 };
 
 struct ParameterizeResult {

@@ -1,0 +1,28 @@
+# hqd._native, the Python module, built for the interpreter Blender uses (Debian's Python 3.11:
+# /usr/bin/python3 unless Python_EXECUTABLE is given).  Output: build/python/hqd/ (a package:
+# PYTHONPATH=build/python python3 -c "import hqd").
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python 3.8 COMPONENTS Interpreter Development.Module REQUIRED)
+find_package(pybind11 CONFIG REQUIRED)
+set(HQD_PYTHON ${Python_EXECUTABLE} CACHE INTERNAL "the interpreter the module is built for (tests use it)")
+
+set(HQD_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/hqd)
+pybind11_add_module(hqd_python MODULE bindings.cpp)
+set_target_properties(hqd_python PROPERTIES OUTPUT_NAME _native LIBRARY_OUTPUT_DIRECTORY ${HQD_PYTHON_DIR})
+target_link_libraries(hqd_python PRIVATE hqd)
+target_compile_definitions(hqd_python PRIVATE HQD_VERSION="${PROJECT_VERSION}")
+target_compile_options(hqd_python PRIVATE -Wall -Wextra)
+
+# The pure-Python part of the package, copied next to the module.
+set(HQD_PY_SOURCES hqd/__init__.py)
+foreach(f ${HQD_PY_SOURCES})
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/python/${f}
+                     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/${f} ${CMAKE_BINARY_DIR}/python/${f}
+                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${f})
+  list(APPEND HQD_PY_OUTPUTS ${CMAKE_BINARY_DIR}/python/${f})
+endforeach()
+add_custom_target(hqd_python_files ALL DEPENDS ${HQD_PY_OUTPUTS})
+add_dependencies(hqd_python hqd_python_files)

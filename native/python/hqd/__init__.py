@@ -1,0 +1,128 @@
+"""hqd: global conformal UVs for closed high-genus meshes.
+
+Zhao, Wang & Wang, "Global Conformal Parameterization via an Implementation of Holomorphic
+Quadratic Differentials": from a closed triangle mesh of genus g >= 1 and a few weighted edge
+loops, a harmonic measured foliation (three-step Whitehead-move diffusion), its natural
+coordinates u + i v, and a conformal map whose only cone points are the 4g - 4 zeros.
+
+    import hqd
+    r = hqd.parameterize(vertices, triangles)          # automatic loops
+    r = hqd.parameterize(V, F, loops=[[0, 5, 9, ...]], weights=[1.0])
+    r.corner_uv_unit   # (F, 3, 2) UVs per triangle corner, in the unit square
+    r.zero_vertices    # the cone points
+    r.report["uv"]["qc_mean"]
+
+Errors: hqd.InvalidInput and hqd.TopologyError (bad mesh or loops; both ValueError),
+hqd.SolverError (RuntimeError), hqd.Cancelled (the progress callback returned False); all
+derive from hqd.Error.  The work runs with the GIL released.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Callable, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _native
+from ._native import Cancelled, Error, InvalidInput, SolverError, TopologyError
+
+__all__ = [
+    "Error", "InvalidInput", "TopologyError", "SolverError", "Cancelled",
+    "Result", "parameterize", "automatic_loops", "check_mesh", "generate_surface", "make_torus",
+]
+__version__ = getattr(_native, "__version__", "0")
+
+
+@dataclass
+class Result:
+    """What `parameterize` returns.  Triangle f's corner i is triangles[f][i] of the input."""
+
+    corner_uv: np.ndarray        # (F, 3, 2) float64, natural units (a loop of weight w has u-period w)
+    corner_uv_unit: np.ndarray   # (F, 3, 2) float64, scaled into the unit square, aspect kept
+    zero_vertices: np.ndarray    # (Z,) int64, the vertex that carries each zero (cone point)
+    zero_indices: np.ndarray     # (Z,) int64, -1 simple zero, -2 double zero, ...
+    zero_positions: np.ndarray   # (Z, 3) float64, the zero's exact position (inside a face or a vertex)
+    seam_edges: np.ndarray       # (S, 2) int64, vertex pairs of the cut
+    edges: np.ndarray            # (E, 2) int64, every edge of the triangle mesh
+    edge_values: np.ndarray      # (E,) float64, the harmonic foliation's value on each edge
+    loops: List[Tuple[List[int], float]]  # the loops used, with their weights
+    automatic_loops: bool        # the loops were found automatically
+    report: dict = field(repr=False)  # the same report as `hqd param --report`
+    warnings: List[str] = field(default_factory=list)
+
+
+def parameterize(
+    vertices,
+    triangles,
+    loops: Optional[Sequence[Sequence[int]]] = None,
+    weights: Optional[Sequence[float]] = None,
+    *,
+    auto_mode: str = "handles",
+    v_method: str = "lsq",
+    diffusion: str = "three-step",
+    tolerance: float = 1e-7,
+    max_moves: int = 0,
+    uncut_edges=None,
+    progress: Optional[Callable[[str, float], Optional[bool]]] = None,
+) -> Result:
+    """Global conformal parameterization of a closed triangle mesh of genus >= 1.
+
+    vertices: (V, 3) floats; triangles: (F, 3) vertex indices, consistently oriented.
+    loops: closed edge loops as vertex cycles (last vertex not repeated); None or [] finds
+        them automatically (`auto_mode`: "handles" or "tunnels").
+    weights: one positive weight per loop (default 1).
+    v_method: "lsq" (seamless least-squares conjugate, default) or "dual" (the paper's Alg. 3).
+    diffusion: "three-step" (the paper's Algorithm 2) or "gtp" (the baseline).
+    tolerance: relative step tolerance of the diffusion; max_moves: move cap (0: default).
+    uncut_edges: (K, 2) vertex pairs the seam must not use (e.g. diagonals added to split quads).
+    progress: progress(stage, fraction) -> None/True to go on, False to cancel (raises Cancelled).
+    """
+    if loops is not None:
+        loops = [[int(v) for v in loop] for loop in loops]
+        if not loops:
+            loops = None
+    if weights is not None:
+        weights = [float(w) for w in weights]
+    if uncut_edges is not None:
+        uncut_edges = [(int(a), int(b)) for a, b in np.asarray(uncut_edges, dtype=np.int64).reshape(-1, 2)]
+    d = _native.parameterize(
+        vertices, triangles, loops, weights,
+        auto_mode=auto_mode, v_method=v_method, diffusion=diffusion, tolerance=float(tolerance),
+        max_moves=int(max_moves), uncut_edges=uncut_edges, progress=progress,
+    )
+    return Result(
+        corner_uv=d["corner_uv"],
+        corner_uv_unit=d["corner_uv_unit"],
+        zero_vertices=d["zero_vertices"],
+        zero_indices=d["zero_indices"],
+        zero_positions=d["zero_positions"],
+        seam_edges=d["seam_edges"],
+        edges=d["edges"],
+        edge_values=d["edge_values"],
+        loops=[(list(v), float(w)) for v, w in d["loops"]],
+        automatic_loops=bool(d["automatic_loops"]),
+        report=json.loads(d["report_json"]),
+        warnings=list(d["warnings"]),
+    )
+
+
+def automatic_loops(vertices, triangles, mode: str = "handles") -> List[List[int]]:
+    """An admissible loop system found automatically ("handles" or "tunnels"), as vertex cycles."""
+    return [list(c) for c in _native.automatic_loops(vertices, triangles, mode)]
+
+
+def check_mesh(vertices, triangles) -> dict:
+    """The mesh checks: counts, genus, boundary / non-manifold / degenerate elements."""
+    return json.loads(_native.check_mesh(vertices, triangles))
+
+
+def generate_surface(genus: int = 2, resolution: int = 16) -> Tuple[np.ndarray, np.ndarray]:
+    """A smooth closed genus-g surface (g = 1..10), Delaunay-friendly: (vertices, triangles)."""
+    return _native.generate_surface(int(genus), int(resolution))
+
+
+def make_torus(nu: int = 32, nv: int = 16, R: float = 1.0, r: float = 0.4) -> Tuple[np.ndarray, np.ndarray]:
+    """A regular torus grid with nu x nv vertices (vertex i * nv + j): (vertices, triangles)."""
+    return _native.make_torus(int(nu), int(nv), float(R), float(r))

@@ -1,0 +1,246 @@
+"""The Python module hqd: shapes and dtypes, the math of the result, errors, progress, threads."""
+
+import json
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import hqd
+
+
+def closed_octahedron():
+    V = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+    F = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
+    return V, F
+
+
+def test_shapes_and_dtypes(genus2, genus2_result):
+    V, F, _ = genus2
+    r = genus2_result
+    assert r.corner_uv.shape == (len(F), 3, 2) and r.corner_uv.dtype == np.float64
+    assert r.corner_uv_unit.shape == (len(F), 3, 2) and r.corner_uv_unit.dtype == np.float64
+    z = len(r.zero_vertices)
+    assert r.zero_vertices.shape == (z,) and r.zero_vertices.dtype == np.int64
+    assert r.zero_indices.shape == (z,) and r.zero_positions.shape == (z, 3)
+    assert r.seam_edges.ndim == 2 and r.seam_edges.shape[1] == 2 and r.seam_edges.dtype == np.int64
+    E = len(V) + len(F) - 2 + 2 * 2  # Euler: V - E + F = 2 - 2g
+    assert r.edges.shape == (E, 2) and r.edge_values.shape == (E,)
+    assert isinstance(r.report, dict) and r.report["mesh"]["genus"] == 2
+    assert len(r.loops) == 2 and not r.automatic_loops
+
+
+def test_result_math(genus2, genus2_result):
+    V, F, _ = genus2
+    r = genus2_result
+    assert np.all(np.isfinite(r.corner_uv)) and np.all(np.isfinite(r.corner_uv_unit))
+    assert r.corner_uv_unit.min() >= -1e-12 and r.corner_uv_unit.max() <= 1 + 1e-12
+    assert r.zero_indices.sum() == 4 - 4 * 2  # Poincare-Hopf for the quadratic differential
+    assert r.report["foliation"]["poles"] == []
+    assert np.all(r.edge_values >= 0)
+    # The zeros are on the seam (every cone point is a vertex of the cut).
+    seam_vertices = set(r.seam_edges.ravel().tolist())
+    assert set(r.zero_vertices.tolist()) <= seam_vertices
+    # Across every edge off the seam, both triangles give each endpoint the same UV.
+    seam = {tuple(sorted(e)) for e in r.seam_edges.tolist()}
+    corners = {}
+    for f, tri in enumerate(F.tolist()):
+        for i in range(3):
+            a, b = tri[i], tri[(i + 1) % 3]
+            corners.setdefault(tuple(sorted((a, b))), []).append(
+                {a: r.corner_uv[f, i], b: r.corner_uv[f, (i + 1) % 3]})
+    checked = 0
+    for e, sides in corners.items():
+        assert len(sides) == 2
+        if e in seam:
+            continue
+        for v in e:
+            assert np.array_equal(sides[0][v], sides[1][v]), (e, v)
+        checked += 1
+    assert checked == len(corners) - len(seam) > 0
+    # The report's flip count is the number of triangles with a negative UV area.
+    d1 = r.corner_uv[:, 1] - r.corner_uv[:, 0]
+    d2 = r.corner_uv[:, 2] - r.corner_uv[:, 0]
+    signed = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    assert int((signed < 0).sum()) == r.report["uv"]["flipped_faces"] < 0.01 * len(F)
+
+
+def test_matches_the_command_line_tool(tmp_path, cli):
+    """The binding adds nothing: the CLI on the same mesh and loops writes the same UVs and zeros."""
+    V, F = hqd.generate_surface(2, 12)
+    V = V.astype(np.float32).astype(np.float64)  # OpenMesh's OBJ reader parses single precision
+    loops = hqd.automatic_loops(V, F)
+    r = hqd.parameterize(V, F, loops, tolerance=1e-6)
+    obj, lp, rep = tmp_path / "m.obj", tmp_path / "loops.json", tmp_path / "r.json"
+    with open(obj, "w") as f:
+        for p in V:
+            f.write("v %.17g %.17g %.17g\n" % tuple(p))
+        for t in F:
+            f.write("f %d %d %d\n" % tuple(t + 1))
+    lp.write_text(json.dumps({"loops": [{"vertices": l, "weight": 1.0} for l in loops]}))
+    out = tmp_path / "out.obj"
+    subprocess.run([cli, "param", str(obj), "--loops", str(lp), "--tol", "1e-6", "--out", str(out),
+                    "--report", str(rep), "--quiet"], check=True, capture_output=True)
+    report = json.loads(rep.read_text())
+    assert report["foliation"]["energy"] == pytest.approx(r.report["foliation"]["energy"], rel=1e-12)
+    assert [z["output_vertex"] for z in report["uv"]["zeros"]] == r.zero_vertices.tolist()
+    vt, faces = [], []
+    for line in out.read_text().splitlines():
+        p = line.split()
+        if p and p[0] == "vt":
+            vt.append([float(p[1]), float(p[2])])
+        elif p and p[0] == "f":
+            faces.append({int(c.split("/")[0]) - 1: int(c.split("/")[1]) - 1 for c in p[1:]})
+    assert len(faces) == len(F)
+    vt = np.array(vt)
+    uv = np.array([[vt[faces[f][v]] for v in tri] for f, tri in enumerate(F.tolist())])
+    assert np.abs(uv - r.corner_uv_unit).max() < 1e-12
+
+
+def test_automatic_loops_when_none_given():
+    V, F = hqd.make_torus(24, 10)
+    r = hqd.parameterize(V, F)
+    assert r.automatic_loops and len(r.loops) == 1
+    assert r.report["loops_source"] == "auto:handles"
+    assert len(r.zero_vertices) == 0  # genus 1: no zeros, the flat torus
+    assert r.report["uv"]["flipped_faces"] == 0
+
+
+def test_weights_scale_the_foliation():
+    V, F = hqd.make_torus(24, 10)
+    loop = [i * 10 for i in range(24)]  # j = 0: a longitude (vertex i * nv + j)
+    r1 = hqd.parameterize(V, F, [loop], [1.0], tolerance=1e-9)
+    r3 = hqd.parameterize(V, F, [loop], [3.0], tolerance=1e-9)
+    # The harmonic foliation is linear in the weights (to the diffusion's tolerance).
+    assert r3.report["foliation"]["energy"] == pytest.approx(9.0 * r1.report["foliation"]["energy"], rel=1e-6)
+    assert np.abs(r3.edge_values - 3.0 * r1.edge_values).max() < 1e-5 * r3.edge_values.max()
+
+
+@pytest.mark.parametrize("make, kind, words", [
+    (lambda: (np.zeros((4, 2)), [[0, 1, 2]]), hqd.InvalidInput, "shape (V, 3)"),
+    (lambda: (np.zeros((4, 3)), np.zeros((2, 3)) + 0.5), hqd.InvalidInput, "integers"),
+    (lambda: (np.zeros((3, 3)), [[0, 1, 7]]), hqd.InvalidInput, "refers to vertex 7"),
+    (lambda: (np.array([[0, 0, 0], [1, 0, 0], [np.nan, 1, 0]]), [[0, 1, 2]]), hqd.InvalidInput, "non-finite"),
+    (lambda: closed_octahedron(), hqd.TopologyError, "genus 0"),
+    (lambda: (closed_octahedron()[0], closed_octahedron()[1][:-1]), hqd.TopologyError, "open"),
+])
+def test_bad_meshes_raise_named_errors(make, kind, words):
+    V, F = make()
+    with pytest.raises(kind) as e:
+        hqd.parameterize(V, F)
+    assert words in str(e.value)
+    assert "\n" not in str(e.value)
+    assert isinstance(e.value, hqd.Error) and isinstance(e.value, ValueError)
+
+
+def test_bad_loops_raise_named_errors(genus2):
+    V, F, loops = genus2
+    with pytest.raises(hqd.InvalidInput, match="refers to vertex"):
+        hqd.parameterize(V, F, [[0, 1, len(V) + 5]])
+    with pytest.raises(hqd.InvalidInput, match="weights"):
+        hqd.parameterize(V, F, loops, [1.0])
+    with pytest.raises(hqd.Error):  # not joined by edges / not a loop
+        hqd.parameterize(V, F, [[0, len(V) // 2, len(V) - 1]])
+    with pytest.raises(hqd.TopologyError):  # the same loop twice: not disjoint
+        hqd.parameterize(V, F, [loops[0], loops[0]])
+    with pytest.raises(hqd.InvalidInput, match="v_method"):
+        hqd.parameterize(V, F, loops, v_method="nope")
+    with pytest.raises(hqd.InvalidInput, match="loop mode"):
+        hqd.parameterize(V, F, auto_mode="nope")
+
+
+def test_solver_error_when_the_diffusion_is_cut_short(genus2):
+    V, F, loops = genus2
+    with pytest.raises(hqd.SolverError, match="poles remain") as e:
+        hqd.parameterize(V, F, loops, max_moves=10)
+    assert isinstance(e.value, RuntimeError)
+
+
+def test_progress_reports_stages_and_cancels(genus2):
+    V, F, loops = genus2
+    seen = []
+    hqd.parameterize(V, F, loops, tolerance=1e-5, progress=lambda s, f: seen.append((s, f)))
+    stages = [s for s, _ in seen]
+    assert "stage3" in stages and stages[-1] == "natural coordinates"
+    assert all(0.0 <= f <= 1.0 for _, f in seen)
+
+    calls = []
+
+    def stop_after_three(stage, fraction):
+        calls.append(stage)
+        return len(calls) < 3
+
+    with pytest.raises(hqd.Cancelled, match="cancelled"):
+        hqd.parameterize(V, F, loops, progress=stop_after_three)
+    assert len(calls) == 3
+
+
+def test_exception_in_callback_propagates(genus2):
+    V, F, loops = genus2
+
+    def broken(stage, fraction):
+        raise ZeroDivisionError("from the callback")
+
+    with pytest.raises(ZeroDivisionError, match="from the callback"):
+        hqd.parameterize(V, F, loops, progress=broken)
+
+
+def test_gil_is_released_during_the_solve(genus2):
+    """A second Python thread keeps running while parameterize works."""
+    V, F, loops = genus2
+    ticks = []
+    stop = threading.Event()
+
+    def ticker():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=ticker)
+    t.start()
+    try:
+        time.sleep(0.05)
+        start = time.perf_counter()
+        hqd.parameterize(V, F, loops, tolerance=1e-7)
+        end = time.perf_counter()
+    finally:
+        stop.set()
+        t.join()
+    during = [x for x in ticks if start < x < end]
+    # With the GIL held for the whole call, the ticker would not run at all in between.
+    assert end - start > 0.1
+    assert len(during) > 10 * (end - start)
+
+
+def test_solve_in_a_worker_thread_with_cancel_flag(genus2):
+    """The add-on's pattern: solve in a worker, poll from the main thread, cancel by a flag."""
+    V, F, loops = genus2
+    cancel = threading.Event()
+    outcome = {}
+
+    def work():
+        try:
+            hqd.parameterize(V, F, loops, progress=lambda s, f: not cancel.is_set())
+            outcome["r"] = "finished"
+        except hqd.Cancelled:
+            outcome["r"] = "cancelled"
+
+    w = threading.Thread(target=work)
+    w.start()
+    time.sleep(0.2)
+    cancel.set()
+    w.join(timeout=60)
+    assert not w.is_alive()
+    assert outcome["r"] in ("cancelled", "finished")
+
+
+def test_check_mesh_and_generators():
+    V, F = hqd.generate_surface(3, 8)
+    report = hqd.check_mesh(V, F)
+    assert report["genus"] == 3 and report["boundary_edges"] == 0
+    V, F = hqd.make_torus(8, 5)
+    assert V.shape == (40, 3) and F.shape == (80, 3)
+    with pytest.raises(hqd.InvalidInput):
+        hqd.generate_surface(0, 8)
