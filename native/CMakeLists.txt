@@ -15,6 +15,7 @@ add_library(hqd
   src/generate.cpp
   src/uv_output.cpp
   src/natural_coords.cpp
+  src/intrinsic.cpp
   src/parameterize.cpp
   src/report.cpp
 )

@@ -188,6 +188,10 @@ FoliateRun prepare_foliate(const Args& a) {
     if (!(o.diffusion.tolerance > 0.0)) throw hqd::InvalidInput("--tol must be positive");
   }
   if (a.has("max-moves")) o.diffusion.max_moves = to_int(a.get("max-moves"), "--max-moves");
+  const std::string tri = a.get("triangulation", "clamp");
+  if (tri == "intrinsic") o.triangulation = hqd::Triangulation::IntrinsicDelaunay;
+  else if (tri == "clamp") o.triangulation = hqd::Triangulation::Clamp;
+  else throw hqd::InvalidInput("--triangulation must be intrinsic or clamp, got '" + tri + "'");
   run.quiet = a.has("quiet");
   run.tty = isatty(2);
   if (!run.quiet) {
@@ -221,7 +225,7 @@ void print_summary(const FoliateRun& run, const hqd::FoliateResult& r) {
 }
 
 int cmd_foliate(int argc, char** argv) {
-  Args a = parse(argc, argv, {"quiet"}, {"loops", "diffusion", "tol", "max-moves", "report", "foliation-out"});
+  Args a = parse(argc, argv, {"quiet"}, {"loops", "diffusion", "tol", "max-moves", "triangulation", "report", "foliation-out"});
   const auto run = prepare_foliate(a);
   const auto result = hqd::foliate(run.loaded.mesh, run.loaded.report, run.loops, run.options);
   if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
@@ -235,7 +239,7 @@ int cmd_foliate(int argc, char** argv) {
 
 int cmd_param(int argc, char** argv) {
   Args a = parse(argc, argv, {"quiet"},
-                 {"loops", "diffusion", "tol", "max-moves", "v-method", "out", "report", "uv-svg"});
+                 {"loops", "diffusion", "tol", "max-moves", "triangulation", "v-method", "out", "report", "uv-svg"});
   if (!a.has("out")) throw hqd::InvalidInput("param needs --out OUT.obj");
   hqd::ParameterizeOptions po;
   const std::string vm = a.get("v-method", "lsq");

@@ -12,26 +12,48 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
   r.conn = build_connectivity(mesh);
   InitialFoliation init = initial_foliation(r.conn, report.genus, loops);
 
-  r.alpha = cotan_weights(mesh, r.conn);
+  const std::vector<double> input_alpha = cotan_weights(mesh, r.conn);
+  for (double a : input_alpha) r.input_non_delaunay_edges += 2.0 * a < -opts.intrinsic.delaunay_tolerance ? 1 : 0;
+  const Connectivity* work = &r.conn;
+  if (opts.triangulation == Triangulation::IntrinsicDelaunay) {
+    r.intrinsic = true;
+    r.working = intrinsic_delaunay(r.conn, edge_lengths(mesh, r.conn), opts.intrinsic);
+    // No flip: the input is already Delaunay; keep its own weights, so results are unchanged.
+    r.alpha = r.working.flips.empty() ? input_alpha : r.working.alpha;
+    init.values = carry_forward(r.working, std::move(init.values));
+    work = &r.working.conn;
+    if (r.working.refused_flips > 0)
+      r.warnings.push_back(std::to_string(r.working.refused_flips) +
+                           " edges could not be flipped to Delaunay (a flip would leave a vertex with fewer than 3 edges)");
+  } else {
+    r.alpha = input_alpha;
+  }
   double mean_abs = 0.0;
   for (double a : r.alpha) mean_abs += std::abs(a);
   mean_abs /= std::max<size_t>(1, r.alpha.size());
   const double floor = opts.min_weight_ratio * mean_abs;
+  int negative = 0;
   for (double& a : r.alpha)
     if (!(a > 0.0)) {  // the energy is convex only with positive weights (ALGORITHM.md Sec. 1)
       ++r.clamped_edges;
+      negative += a < 0.0 ? 1 : 0;
       a = floor;
     }
-  if (r.clamped_edges > 0)
-    r.warnings.push_back(std::to_string(r.clamped_edges) + " edges with non-positive cotangent weight were clamped to " +
-                         std::to_string(floor) + " (the mesh is not Delaunay)");
+  if (negative > 0)
+    r.warnings.push_back(std::to_string(negative) + " edges with negative cotangent weight were clamped to " +
+                         std::to_string(floor) + (r.intrinsic ? "" : " (the mesh is not Delaunay)"));
 
   double wmax = 0.0;
   for (const auto& L : init.loops) wmax = std::max(wmax, L.weight);
   r.tau = opts.diffusion.tight_tolerance * wmax;
   r.loops = init.loops;
   r.initial = init.values;
-  r.diffusion = diffuse(r.conn, r.alpha, std::move(init.values), wmax, opts.diffusion);
+  r.diffusion = diffuse(*work, r.alpha, std::move(init.values), wmax, opts.diffusion);
+  if (r.intrinsic) {
+    r.working_values = r.diffusion.values;
+    r.working_singularities = classify(r.working.conn, r.working_values, r.tau);
+    r.diffusion.values = carry_back(r.working, std::move(r.diffusion.values));
+  }
   r.singularities = classify(r.conn, r.diffusion.values, r.tau);
   if (!r.diffusion.converged)
     r.warnings.push_back(std::string(r.diffusion.hit_move_cap

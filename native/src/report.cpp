@@ -43,7 +43,13 @@ nlohmann::json foliate_report_json(const TriMesh& mesh, const MeshReport& report
                         {"invalid_faces", r.singularities.invalid_faces},
                         {"zeros", singularities_json(mesh, r.conn, r.singularities.zeros)},
                         {"poles", singularities_json(mesh, r.conn, r.singularities.poles)},
-                        {"clamped_edges", r.clamped_edges}};
+                        {"clamped_edges", r.clamped_edges},
+                        {"triangulation", r.intrinsic ? "intrinsic-delaunay" : "input"},
+                        {"input_non_delaunay_edges", r.input_non_delaunay_edges},
+                        {"intrinsic_flips", r.working.flips.size()},
+                        {"intrinsic_non_delaunay_edges", r.working.non_delaunay_edges},
+                        {"intrinsic_zeros", r.working_singularities.zeros.size()},
+                        {"intrinsic_poles", r.working_singularities.poles.size()}};
   nlohmann::json stages = nlohmann::json::array();
   for (const auto& s : d.stages) stages.push_back({{"moves", s.moves}, {"seconds", s.seconds}, {"energy", s.energy}});
   fol["stages"] = stages;

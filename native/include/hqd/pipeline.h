@@ -4,12 +4,24 @@
 //
 // In:  a closed manifold mesh of genus >= 1 (see mesh_io.h) and an admissible set of loops.
 // Out: `FoliateResult`: the harmonic foliation, its zeros and poles, timings and warnings.
-// Non-positive cotangent weights are clamped to `min_weight_ratio` times the mean absolute
-// weight (until intrinsic Delaunay lands, issue 6); each clamp is counted in the warnings.
+// Weights.  `Triangulation::Clamp` (the default) diffuses on the input triangulation and raises
+// non-positive cotangent weights to `min_weight_ratio` times the mean absolute weight (counted
+// in the warnings); on a mesh far from Delaunay this breaks the energy's convexity.
+// `Triangulation::IntrinsicDelaunay` diffuses on the intrinsic Delaunay triangulation
+// (intrinsic.h; paper Sec. 5.7), where every weight is non-negative: F(0) is built on the input
+// (where the loops are edges), carried across the flips, diffused, and carried back with the
+// exact inverse flips, so the result lives on the input's edges while the energy and
+// `working_singularities` are the intrinsic ones.  Known limit (measured, docs/algorithm-notes.md
+// Sec. 7): carried back onto a non-Delaunay input, a zero can come out as a pole beside several
+// simple zeros (the input edges' transverse measures are not |du| where u is not monotone along
+// them), which the natural coordinates refuse; so it is not the default until the natural
+// coordinates run on the working triangulation.  On a Delaunay input no flip is made and the
+// result is bit-identical to Clamp.
 #pragma once
 
 #include "hqd/diffusion.h"
 #include "hqd/foliation.h"
+#include "hqd/intrinsic.h"
 #include "hqd/loops.h"
 #include "hqd/mesh.h"
 #include "hqd/mesh_io.h"
@@ -19,19 +31,31 @@
 
 namespace hqd {
 
+enum class Triangulation {
+  IntrinsicDelaunay,  ///< diffuse on the intrinsic Delaunay triangulation, carry the result back
+  Clamp,              ///< diffuse on the input triangulation, non-positive weights clamped (default)
+};
+
 struct FoliateOptions {
   DiffusionOptions diffusion;      ///< method, tolerance, cap, progress
-  double min_weight_ratio = 1e-3;  ///< clamp target for non-positive cotangent weights
+  Triangulation triangulation = Triangulation::Clamp;
+  IntrinsicOptions intrinsic;
+  double min_weight_ratio = 1e-3;  ///< floor for weights that are not positive
 };
 
 struct FoliateResult {
-  Connectivity conn;
-  std::vector<double> alpha;         ///< #E weights actually used (after clamping)
-  int clamped_edges = 0;
+  Connectivity conn;                 ///< of the input mesh (the result's values live on its edges)
+  std::vector<double> alpha;         ///< #E weights the diffusion used (intrinsic ones by default)
+  int clamped_edges = 0;             ///< weights raised to the floor
+  int input_non_delaunay_edges = 0;  ///< input edges with a negative cotangent weight
+  bool intrinsic = false;            ///< the diffusion ran on `working`
+  IntrinsicTriangulation working;    ///< the intrinsic Delaunay triangulation (if intrinsic)
+  std::vector<double> working_values;     ///< #E the foliation on `working` (if intrinsic)
+  Classification working_singularities;  ///< of working_values on `working` (if intrinsic)
   std::vector<PreparedLoop> loops;
-  std::vector<double> initial;       ///< #E F(0)
-  DiffusionResult diffusion;
-  Classification singularities;      ///< of the final foliation
+  std::vector<double> initial;       ///< #E F(0) on the triangulation the diffusion ran on
+  DiffusionResult diffusion;         ///< values carried back onto the input's edges; energy on `working`
+  Classification singularities;      ///< of the final foliation on the input mesh
   double tau = 0.0;                  ///< absolute tight/zero tolerance used
   double seconds_total = 0.0;
   std::vector<std::string> warnings;

@@ -65,6 +65,7 @@ def parameterize(
     tolerance: float = 1e-7,
     max_moves: int = 0,
     uncut_edges=None,
+    triangulation: str = "clamp",
     progress: Optional[Callable[[str, float], Optional[bool]]] = None,
 ) -> Result:
     """Global conformal parameterization of a closed triangle mesh of genus >= 1.
@@ -77,6 +78,8 @@ def parameterize(
     diffusion: "three-step" (the paper's Algorithm 2) or "gtp" (the baseline).
     tolerance: relative step tolerance of the diffusion; max_moves: move cap (0: default).
     uncut_edges: (K, 2) vertex pairs the seam must not use (e.g. diagonals added to split quads).
+    triangulation: "clamp" (diffuse on the input, non-positive weights clamped; default) or
+        "intrinsic" (diffuse on the intrinsic Delaunay triangulation and carry the result back).
     progress: progress(stage, fraction) -> None/True to go on, False to cancel (raises Cancelled).
     """
     if loops is not None:
@@ -90,7 +93,7 @@ def parameterize(
     d = _native.parameterize(
         vertices, triangles, loops, weights,
         auto_mode=auto_mode, v_method=v_method, diffusion=diffusion, tolerance=float(tolerance),
-        max_moves=int(max_moves), uncut_edges=uncut_edges, progress=progress,
+        max_moves=int(max_moves), uncut_edges=uncut_edges, triangulation=triangulation, progress=progress,
     )
     return Result(
         corner_uv=d["corner_uv"],
