@@ -7,7 +7,7 @@ packages=(
   libopenmesh-dev libeigen3-dev nlohmann-json3-dev
   libgtest-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
-  blender
+  blender xvfb xauth
 )
 missing=()
 for p in "${packages[@]}"; do

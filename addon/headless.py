@@ -1,0 +1,363 @@
+"""HQD UV from the command line: the same as the Parameterize button, without the UI.
+
+    blender -b FILE.blend --python addon/headless.py -- --object NAME [options]
+    blender -b --python addon/headless.py -- --mesh IN.obj [options]
+
+Options (after `--`):
+    --object NAME          the mesh object (default: the only / the active mesh object)
+    --mesh IN              import IN (.obj, .off, .ply, .stl) into an emptied scene instead
+    --loops SOURCE         selected (default for a .blend: the saved edge selection; nothing
+                           selected means automatic), seams (edges marked as seams), auto
+                           (default with --mesh)
+    --auto-mode MODE       handles (default) or tunnels
+    --weights W1,W2,...    weights of the selected / seam loops, in the order of the loop list
+    --uv-name NAME         UV map to write (default HQD); --overwrite replaces an existing one
+    --mark-seams           replace the seams by the layout's cut
+    --diffusion M, --tolerance T, --max-moves N   solver options (as the panel's)
+    --out OUT.blend|OUT.obj   save the result (the OBJ has the HQD UVs as vt)
+    --render PREVIEW.png   checker preview rendered with Cycles on the CPU
+    --width W --height H --samples S   render size (default 480 x 360, 16 samples)
+    --summary OUT.json     the run's summary as JSON
+    --hqd-path DIR         directory holding the hqd package (if it is not bundled)
+
+Prints one summary line.  Exit status: 0 on success, 2 on bad input (an error line on
+stderr), 1 on an internal error.  It registers the add-on from this file's folder unless an
+installed HQD UV add-on is already enabled.
+"""
+
+import argparse
+import importlib.util
+import json
+import math
+import os
+import sys
+
+import bpy
+
+EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
+
+
+class Failure(Exception):
+    def __init__(self, message, code=EXIT_INPUT):
+        super().__init__(message)
+        self.code = code
+
+
+def parse_args(argv):
+    argv = argv[argv.index("--") + 1:] if "--" in argv else []
+    p = argparse.ArgumentParser(prog="blender -b [FILE.blend] --python headless.py --",
+                                description="HQD UV without the UI")
+    p.add_argument("--object")
+    p.add_argument("--mesh")
+    p.add_argument("--loops", choices=("selected", "seams", "auto"))
+    p.add_argument("--auto-mode", choices=("handles", "tunnels"), default="handles")
+    p.add_argument("--weights")
+    p.add_argument("--uv-name", default="HQD")
+    p.add_argument("--overwrite", action="store_true")
+    p.add_argument("--mark-seams", action="store_true")
+    p.add_argument("--diffusion", choices=("three-step", "gtp"), default="three-step")
+    p.add_argument("--tolerance", type=float, default=1e-7)
+    p.add_argument("--max-moves", type=int, default=0)
+    p.add_argument("--out")
+    p.add_argument("--render")
+    p.add_argument("--width", type=int, default=480)
+    p.add_argument("--height", type=int, default=360)
+    p.add_argument("--samples", type=int, default=16)
+    p.add_argument("--summary")
+    p.add_argument("--hqd-path")
+    args = p.parse_args(argv)
+    if args.out and os.path.splitext(args.out)[1].lower() not in (".blend", ".obj"):
+        raise Failure("--out must end in .blend or .obj: %s" % args.out)
+    return args
+
+
+# ------------------------------------------------------------------------------------------
+# The add-on.
+
+def addon_modules(hqd_path):
+    """(package, operators module) of the registered add-on, registering it if needed."""
+    if hqd_path:
+        sys.path.insert(0, os.path.abspath(hqd_path))
+    cls = getattr(bpy.types, "HQD_OT_parameterize", None)
+    if cls is None:
+        here = os.path.dirname(os.path.abspath(__file__))
+        if not os.path.isdir(os.path.join(here, "hqd")):
+            # A source checkout (addon/ beside build/): use the module built there.
+            dev = os.path.join(os.path.dirname(here), "build", "python")
+            if os.path.isdir(os.path.join(dev, "hqd")) and dev not in sys.path:
+                sys.path.append(dev)
+        name = "hqd_uv"
+        spec = importlib.util.spec_from_file_location(
+            name, os.path.join(here, "__init__.py"), submodule_search_locations=[here])
+        package = importlib.util.module_from_spec(spec)
+        sys.modules[name] = package
+        spec.loader.exec_module(package)
+        package.register()
+        cls = bpy.types.HQD_OT_parameterize
+    ops_module = sys.modules[cls.__module__]
+    package = sys.modules[cls.__module__.rpartition(".")[0]]
+    if not package.native.available():
+        raise Failure("HQD: " + package.native.error, EXIT_INTERNAL)
+    return package, ops_module
+
+
+# ------------------------------------------------------------------------------------------
+# Input.
+
+def read_off(path):
+    """Vertices and faces of an OFF file (the format of the project's shared meshes)."""
+    with open(path, "r", encoding="utf-8", errors="replace") as fh:
+        tokens = []
+        for line in fh:
+            line = line.split("#", 1)[0].strip()
+            if line:
+                tokens.extend(line.split())
+    if not tokens or not tokens[0].upper().endswith("OFF"):
+        raise Failure("%s is not an OFF file" % path)
+    pos = 1
+    try:
+        nv, nf = int(tokens[pos]), int(tokens[pos + 1])
+        pos += 3
+        verts = [tuple(float(t) for t in tokens[pos + 3 * i: pos + 3 * i + 3]) for i in range(nv)]
+        pos += 3 * nv
+        faces = []
+        for _ in range(nf):
+            n = int(tokens[pos])
+            faces.append(tuple(int(t) for t in tokens[pos + 1: pos + 1 + n]))
+            pos += 1 + n
+    except (IndexError, ValueError):
+        raise Failure("%s: the OFF data is truncated or malformed" % path) from None
+    return verts, faces
+
+
+def import_mesh(path):
+    """Imports a mesh file into a scene emptied first; returns the new mesh object."""
+    if not os.path.isfile(path):
+        raise Failure("no such mesh file: %s" % path)
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    ext = os.path.splitext(path)[1].lower()
+    before = set(bpy.data.objects)
+    if ext == ".off":
+        verts, faces = read_off(path)
+        me = bpy.data.meshes.new(os.path.splitext(os.path.basename(path))[0])
+        me.from_pydata(verts, [], faces)
+        me.update()
+        obj = bpy.data.objects.new(me.name, me)
+        bpy.context.scene.collection.objects.link(obj)
+    elif ext == ".obj":
+        if hasattr(bpy.ops.wm, "obj_import"):
+            bpy.ops.wm.obj_import(filepath=path)
+        else:
+            bpy.ops.import_scene.obj(filepath=path)
+    elif ext in (".ply", ".stl"):
+        new_op = getattr(bpy.ops.wm, ext[1:] + "_import")
+        try:
+            new_op.get_rna_type()
+            new_op(filepath=path)
+        except (KeyError, AttributeError):
+            import addon_utils
+            addon_utils.enable("io_mesh_" + ext[1:])
+            getattr(bpy.ops.import_mesh, ext[1:])(filepath=path)
+    else:
+        raise Failure("cannot read %s (use .obj, .off, .ply or .stl)" % path)
+    new = [o for o in bpy.data.objects if o not in before and o.type == 'MESH']
+    if len(new) != 1:
+        raise Failure("%s gave %d mesh objects, expected one" % (path, len(new)))
+    return new[0]
+
+
+def pick_object(name):
+    if name:
+        obj = bpy.data.objects.get(name)
+        if obj is None:
+            raise Failure("no object named %r" % name)
+        if obj.type != 'MESH':
+            raise Failure("%s is a %s, not a mesh" % (name, obj.type.lower()))
+        return obj
+    meshes = [o for o in bpy.context.scene.objects if o.type == 'MESH']
+    if len(meshes) == 1:
+        return meshes[0]
+    active = bpy.context.view_layer.objects.active
+    if active is not None and active.type == 'MESH':
+        return active
+    raise Failure("%d mesh objects in the scene: give --object NAME" % len(meshes))
+
+
+def make_active(obj):
+    view_layer = bpy.context.view_layer
+    if bpy.context.object is not None and bpy.context.object.mode != 'OBJECT':
+        bpy.ops.object.mode_set(mode='OBJECT')
+    for o in view_layer.objects:
+        o.select_set(False)
+    view_layer.objects.active = obj
+    obj.select_set(True)
+
+
+# ------------------------------------------------------------------------------------------
+# Output.
+
+def write_obj(obj, path, uv_name):
+    """Plain OBJ writer (object space, one vt per corner); used where wm.obj_export is missing."""
+    me = obj.data
+    uv = me.uv_layers[uv_name].data
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write("# HQD UV: %s\n" % obj.name)
+        for v in me.vertices:
+            fh.write("v %.9g %.9g %.9g\n" % tuple(v.co))
+        for d in uv:
+            fh.write("vt %.9g %.9g\n" % tuple(d.uv))
+        for poly in me.polygons:
+            fh.write("f " + " ".join("%d/%d" % (me.loops[li].vertex_index + 1, li + 1)
+                                     for li in poly.loop_indices) + "\n")
+
+
+def export_obj(obj, path, uv_name):
+    make_active(obj)
+    op = getattr(bpy.ops.wm, "obj_export", None)
+    try:
+        op.get_rna_type()
+    except (KeyError, AttributeError):
+        write_obj(obj, path, uv_name)
+        return
+    op(filepath=path, export_selected_objects=True, export_uv=True, export_normals=False,
+       export_materials=False, apply_modifiers=False, export_triangulated_mesh=False)
+
+
+def render_preview(obj, path, uv_name, width, height, samples):
+    """Checker preview with Cycles on the CPU (no denoiser: Debian's Blender has none)."""
+    from mathutils import Vector
+    scene = bpy.context.scene
+    for o in scene.objects:
+        if o != obj and o.type not in {'CAMERA', 'LIGHT'}:
+            o.hide_render = True
+    make_active(obj)
+    bpy.ops.hqd.preview(action='SHOW', uv_name=uv_name, shading=False)
+
+    corners = [obj.matrix_world @ Vector(c) for c in obj.bound_box]
+    center = sum(corners, Vector()) / 8.0
+    radius = max(max((c - center).length for c in corners), 1e-6)
+    cam_data = bpy.data.cameras.new("HQD Preview Camera")
+    cam = bpy.data.objects.new(cam_data.name, cam_data)
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    fov = cam_data.angle if width >= height else cam_data.angle * width / height
+    fov_min = 2.0 * math.atan(math.tan(fov / 2.0) * min(width, height) / max(width, height))
+    dist = radius / math.sin(fov_min / 2.0) * 1.02
+    direction = Vector((0.55, -0.75, 0.6)).normalized()
+    cam.location = center + direction * dist
+    cam.rotation_euler = (center - cam.location).to_track_quat('-Z', 'Y').to_euler()
+    cam_data.clip_start = max(dist - 2.0 * radius, dist * 1e-3)
+    cam_data.clip_end = dist + 2.0 * radius
+
+    sun_data = bpy.data.lights.new("HQD Preview Sun", 'SUN')
+    sun_data.energy = 3.0
+    sun = bpy.data.objects.new(sun_data.name, sun_data)
+    scene.collection.objects.link(sun)
+    sun.rotation_euler = Vector((0.3, -0.5, 1.0)).to_track_quat('Z', 'Y').to_euler()
+    world = bpy.data.worlds.new("HQD Preview World")
+    world.use_nodes = True
+    bg = world.node_tree.nodes.get("Background")
+    if bg is not None:
+        bg.inputs["Color"].default_value = (0.35, 0.35, 0.38, 1.0)
+        bg.inputs["Strength"].default_value = 0.6
+    scene.world = world
+
+    scene.render.engine = 'CYCLES'
+    scene.cycles.device = 'CPU'
+    scene.cycles.samples = max(1, samples)
+    scene.cycles.use_denoising = False
+    if hasattr(scene.cycles, "use_adaptive_sampling"):
+        scene.cycles.use_adaptive_sampling = False
+    scene.render.resolution_x, scene.render.resolution_y = width, height
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = 'PNG'
+    scene.render.filepath = os.path.abspath(path)
+    bpy.ops.render.render(write_still=True)
+    if not os.path.isfile(scene.render.filepath):
+        raise Failure("the render did not write %s" % path, EXIT_INTERNAL)
+
+
+# ------------------------------------------------------------------------------------------
+
+def run(args):
+    package, ops_module = addon_modules(args.hqd_path)
+    if args.mesh:
+        obj = import_mesh(args.mesh)
+        loops = args.loops or "auto"
+    else:
+        obj = pick_object(args.object)
+        loops = args.loops or "selected"
+    make_active(obj)
+    bpy.ops.object.mode_set(mode='EDIT')
+    if loops == "auto":
+        bpy.ops.mesh.select_all(action='DESELECT')
+    source = 'SEAMS' if loops == "seams" else 'SELECTED'
+    settings = bpy.context.scene.hqd_settings
+    settings.loop_source = source
+    if args.weights:
+        try:
+            weights = [float(w) for w in args.weights.split(",")]
+        except ValueError:
+            raise Failure("--weights must be numbers separated by commas: %s" % args.weights) from None
+        if bpy.ops.hqd.refresh_loops() != {'FINISHED'}:
+            raise Failure("cannot read the loops for --weights")
+        if len(weights) != len(obj.hqd_loops):
+            raise Failure("--weights gives %d weights for %d loops" % (len(weights), len(obj.hqd_loops)))
+        for item, w in zip(obj.hqd_loops, weights):
+            item.weight = w
+    try:
+        bpy.ops.hqd.parameterize('EXEC_DEFAULT', loop_source=source, auto_mode=args.auto_mode,
+                                 uv_name=args.uv_name, overwrite=args.overwrite,
+                                 mark_seams=args.mark_seams, diffusion=args.diffusion,
+                                 tolerance=args.tolerance, max_moves=args.max_moves)
+    except RuntimeError:
+        pass  # the report is in LAST_RUN; bpy.ops raises on an ERROR report
+    last = ops_module.LAST_RUN.get(obj.name)
+    if last is None:
+        raise Failure("HQD: the operator did not run", EXIT_INTERNAL)
+    if not last["ok"]:
+        message = last["message"]
+        if loops == "selected" and ("cross or touch" in message or "not closed loops" in message):
+            message += " (the saved edge selection; --loops auto or --loops seams use others)"
+        raise Failure("HQD: " + message,
+                      EXIT_INPUT if last["kind"] in ("input", "cancelled") else EXIT_INTERNAL)
+    bpy.ops.object.mode_set(mode='OBJECT')
+
+    written = []
+    if args.out:
+        out = os.path.abspath(args.out)
+        if out.lower().endswith(".obj"):
+            export_obj(obj, out, args.uv_name)
+        else:
+            bpy.ops.wm.save_as_mainfile(filepath=out, copy=True)
+        written.append(out)
+    if args.render:
+        render_preview(obj, args.render, args.uv_name, args.width, args.height, args.samples)
+        written.append(os.path.abspath(args.render))
+    if args.summary:
+        with open(args.summary, "w", encoding="utf-8") as fh:
+            json.dump(dict(last, object=obj.name, written=written), fh, indent=2)
+    print("hqd_uv: %s: %s%s" % (obj.name, last["message"][len("HQD: "):],
+                                "".join("; wrote %s" % w for w in written)))
+
+
+def main():
+    try:
+        run(parse_args(sys.argv))
+    except Failure as ex:
+        sys.stderr.write("error: %s\n" % ex)
+        sys.stderr.flush()
+        sys.exit(ex.code)
+    except SystemExit:
+        raise
+    except Exception as ex:  # an unexpected error: say what and where, exit 1
+        import traceback
+        traceback.print_exc()
+        sys.stderr.write("error: internal: %s: %s\n" % (type(ex).__name__, ex))
+        sys.exit(EXIT_INTERNAL)
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()

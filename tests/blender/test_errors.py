@@ -1,0 +1,220 @@
+# Error paths: each gives an ERROR report naming the problem, returns CANCELLED, and leaves
+# the mesh exactly as it was (positions, topology, selection, seams, UV maps and their data,
+# vertex groups and weights, attributes, materials).
+
+import os
+import sys
+import types
+
+import bmesh
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+addon = common.load_addon()
+hqd = addon.native.module
+checks = common.Checks()
+
+
+def expect_error(obj, fragments, **options):
+    """Runs the operator in edit mode; the error must contain one of `fragments`."""
+    common.edit_mode(obj)
+    before = common.snapshot(obj)
+    ret, err = common.run_operator(**options)
+    assert ret == {'CANCELLED'}, "expected an error, got %s" % ret
+    assert err is not None and any(f in err for f in fragments), "unexpected message: %r" % err
+    last = addon.operators.LAST_RUN[obj.name]
+    assert not last["ok"]
+    common.assert_same(before, common.snapshot(obj))
+    assert obj.mode == 'EDIT'
+    print("   reported: %s" % err.strip().splitlines()[-1])
+
+
+def decorate(obj):
+    """Existing data the operator must not touch: a UV map, a group, an attribute, seams."""
+    common.object_mode()
+    me = obj.data
+    if not me.uv_layers:
+        me.uv_layers.new(name="UVMap")
+    g = obj.vertex_groups.new(name="keep")
+    g.add([0, 1], 0.5, 'REPLACE')
+    a = me.attributes.new("keep_edges", 'FLOAT', 'EDGE')
+    a.data.foreach_set("value", np.arange(len(me.edges), dtype=np.float32))
+    me.edges[0].use_seam = True
+    return obj
+
+
+def fresh(make):
+    common.clear_scene()
+    return decorate(make())
+
+
+def torus():
+    return common.quad_torus(24, 8)
+
+
+def genus0_cube():
+    common.clear_scene()
+    bpy.ops.mesh.primitive_cube_add()
+    obj = decorate(bpy.context.active_object)
+    common.edit_mode(obj)
+    bpy.ops.mesh.select_all(action='DESELECT')
+    expect_error(obj, ["genus 0"])
+
+
+def genus0_sphere():
+    common.clear_scene()
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
+    obj = decorate(bpy.context.active_object)
+    common.edit_mode(obj)
+    bpy.ops.mesh.select_all(action='DESELECT')
+    expect_error(obj, ["genus 0"])
+
+
+def open_grid():
+    common.clear_scene()
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=6, y_subdivisions=6)
+    obj = decorate(bpy.context.active_object)
+    common.edit_mode(obj)
+    bpy.ops.mesh.select_all(action='DESELECT')
+    expect_error(obj, ["open", "boundary"])
+
+
+def torus_with_hole():
+    obj = fresh(torus)
+    me = obj.data
+    bm = bmesh.new()
+    bm.from_mesh(me)
+    bm.faces.ensure_lookup_table()
+    bmesh.ops.delete(bm, geom=[bm.faces[5]], context='FACES_ONLY')
+    bm.to_mesh(me)
+    bm.free()
+    common.edit_mode(obj)
+    bpy.ops.mesh.select_all(action='DESELECT')
+    expect_error(obj, ["open", "boundary"])
+
+
+def ring(obj, axis_major):
+    """Vertex cycle of one ring of the torus: a meridian (minor circle) or a parallel."""
+    me = obj.data
+    co = np.array([v.co for v in me.vertices])
+    if axis_major:   # parallel: the outermost ring (largest radius in xy)
+        r = np.hypot(co[:, 0], co[:, 1])
+        pick = np.flatnonzero(np.isclose(r, r.max(), atol=1e-4))
+    else:            # meridian: the vertices in the half plane y ~ 0, x > 0
+        pick = np.flatnonzero(np.isclose(co[:, 1], 0.0, atol=1e-4) & (co[:, 0] > 0))
+    pick = set(pick.tolist())
+    adj = {v: [] for v in pick}
+    for e in me.edges:
+        a, b = e.vertices
+        if a in pick and b in pick:
+            adj[a].append(b)
+            adj[b].append(a)
+    start = min(pick)
+    cycle, prev, cur = [start], None, start
+    while True:
+        nxt = [x for x in adj[cur] if x != prev][0]
+        if nxt == start:
+            break
+        cycle.append(nxt)
+        prev, cur = cur, nxt
+    assert len(cycle) == len(pick), (len(cycle), len(pick))
+    return cycle
+
+
+def open_path():
+    obj = fresh(torus)
+    cycle = ring(obj, axis_major=False)
+    mask = common.edge_mask_of_cycles(obj, [cycle])
+    # Drop one edge of the ring: an open path.
+    drop = common.edge_mask_of_cycles(obj, [cycle[:2]])
+    common.set_edge_selection(obj, mask & ~drop)
+    expect_error(obj, ["not closed loops"])
+
+
+def crossing_loops():
+    obj = fresh(torus)
+    mask = common.edge_mask_of_cycles(obj, [ring(obj, False), ring(obj, True)])
+    common.set_edge_selection(obj, mask)
+    expect_error(obj, ["cross or touch"])
+
+
+def everything_selected():
+    obj = fresh(torus)
+    common.edit_mode(obj)
+    bpy.ops.mesh.select_all(action='SELECT')
+    expect_error(obj, ["cross or touch"])
+
+
+def library_loop_errors():
+    # Two disjoint meridians on a torus (genus 1 admits one loop) and a contractible loop
+    # around one vertex: the library's own loop checks.
+    obj = fresh(torus)
+    me = obj.data
+    m1 = ring(obj, False)
+    co = np.array([v.co for v in me.vertices])
+    # A second meridian: rotate the first by 90 degrees about z.
+    rot = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]])
+    tree = {tuple(np.round(c, 4)): i for i, c in enumerate(co)}
+    m2 = [tree[tuple(np.round(rot @ co[v], 4))] for v in m1]
+    common.set_edge_selection(obj, common.edge_mask_of_cycles(obj, [m1, m2]))
+    expect_error(obj, ["loop"])
+    face = me.polygons[3]
+    common.set_edge_selection(obj, common.edge_mask_of_cycles(obj, [list(face.vertices)]))
+    expect_error(obj, ["loop", "contractible"])
+
+
+def uv_layer_full():
+    obj = fresh(torus)
+    me = obj.data
+    while len(me.uv_layers) < 8:
+        me.uv_layers.new(name="extra%d" % len(me.uv_layers))
+    common.edit_mode(obj)
+    bpy.ops.mesh.select_all(action='DESELECT')
+    expect_error(obj, ["8 UV maps"])
+
+
+def existing_uv_name():
+    obj = fresh(torus)
+    common.edit_mode(obj)
+    bpy.ops.mesh.select_all(action='DESELECT')
+    expect_error(obj, ["already has a UV map"], uv_name="UVMap")
+
+
+def non_finite_results_are_refused():
+    """The bridge checks the library's arrays with numpy before anything is written."""
+    obj = fresh(torus)
+    me = obj.data
+    arrays = addon.meshdata.MeshArrays(me)
+    tri = addon.meshdata.triangulate(arrays)
+    si = addon.meshdata.SolverInput(arrays, tri)
+    real = hqd.parameterize(si.vertices, si.triangles, uncut_edges=si.uncut_edges)
+    for field in ("corner_uv_unit", "edge_values"):
+        bad = types.SimpleNamespace(**{k: getattr(real, k) for k in
+                                       ("corner_uv_unit", "zero_vertices", "edges", "edge_values",
+                                        "seam_edges")})
+        arr = np.array(getattr(bad, field), dtype=np.float64)
+        arr.reshape(-1)[7] = np.nan
+        setattr(bad, field, arr)
+        try:
+            addon.meshdata.MeshOutput(arrays, tri, si, bad, mark_seams=False)
+        except ValueError as ex:
+            assert "non-finite" in str(ex)
+        else:
+            raise AssertionError("NaN in %s was accepted" % field)
+
+
+checks.run("genus 0: cube", genus0_cube)
+checks.run("genus 0: UV sphere", genus0_sphere)
+checks.run("open: grid", open_grid)
+checks.run("open: torus with a face deleted", torus_with_hole)
+checks.run("selection: open path", open_path)
+checks.run("selection: crossing loops", crossing_loops)
+checks.run("selection: everything", everything_selected)
+checks.run("library loop checks: two loops at genus 1, contractible loop", library_loop_errors)
+checks.run("UV map limit", uv_layer_full)
+checks.run("existing UV map name", existing_uv_name)
+checks.run("non-finite results", non_finite_results_are_refused)
+checks.finish()

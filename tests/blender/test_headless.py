@@ -1,0 +1,157 @@
+# The headless script (hqd_uv/headless.py, as packaged) run in child Blender processes:
+#   --mesh IN.obj --out OUT.obj --render PREVIEW.png: exit 0, one summary line, the OBJ carries
+#     per-corner UVs equal to the library's for the same mesh, the PNG has the asked size and
+#     shows the checker (two colours);
+#   --mesh IN.off (the shared meshes' format, read by the script itself);
+#   FILE.blend --object NAME --loops seams --out OUT.blend: the saved file has the UV map, the
+#     zeros group, the foliation attribute, and its seams untouched;
+#   a genus-0 mesh and a bad --out: exit 2 with one "error: ..." line.
+
+import json
+import os
+import subprocess
+import sys
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+addon = common.load_addon()
+hqd = addon.native.module
+checks = common.Checks()
+tmp = common.tmpdir()
+SCRIPT = os.path.join(common.build_dir(), "addon", "hqd_uv", "headless.py")
+
+
+def headless(*args, blend=None):
+    cmd = [bpy.app.binary_path, "-b", "--factory-startup"]
+    if blend:
+        cmd.append(blend)
+    cmd += ["--python", SCRIPT, "--"] + [str(a) for a in args]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=300)
+    return p.returncode, p.stdout, p.stderr
+
+
+def read_obj(path):
+    v, vt, faces = [], [], []
+    with open(path) as fh:
+        for line in fh:
+            p = line.split()
+            if not p:
+                continue
+            if p[0] == "v":
+                v.append([float(x) for x in p[1:4]])
+            elif p[0] == "vt":
+                vt.append([float(x) for x in p[1:3]])
+            elif p[0] == "f":
+                faces.append([tuple(int(x) - 1 if x else -1 for x in (c.split("/") + [""])[:2])
+                              for c in p[1:]])
+    return np.array(v), np.array(vt), faces
+
+
+def genus2_obj():
+    return common.generate_obj(2, 10, os.path.join(tmp, "genus2.obj"))
+
+
+def obj_round_trip():
+    src = genus2_obj()
+    out, png, summary = (os.path.join(tmp, n) for n in ("out.obj", "preview.png", "summary.json"))
+    rc, so, se = headless("--mesh", src, "--out", out, "--render", png, "--width", 160,
+                          "--height", 120, "--samples", 4, "--summary", summary)
+    assert rc == 0, "exit %d\n%s\n%s" % (rc, so[-2000:], se[-2000:])
+    lines = [l for l in so.splitlines() if l.startswith("hqd_uv: ")]
+    assert len(lines) == 1 and "zeros (index sum -4)" in lines[0], lines
+    print("   " + lines[0])
+    info = json.load(open(summary))
+    assert info["ok"] and info["loop_source"] == "automatic" and info["index_sum"] == -4
+
+    v_in, _, f_in = read_obj(src)
+    v_out, vt, f_out = read_obj(out)
+    assert len(v_out) == len(v_in) and len(f_out) == len(f_in)
+    assert np.abs(v_out - v_in).max() < 1e-5, "vertices moved or were reordered"
+    assert [[c[0] for c in f] for f in f_out] == [[c[0] for c in f] for f in f_in]
+    assert all(c[1] >= 0 for f in f_out for c in f), "a corner without vt"
+    uv = np.array([[vt[c[1]] for c in f] for f in f_out])           # (F, 3, 2)
+    # The library on the same arrays (positions as Blender stores them: float32).
+    verts = v_in.astype(np.float32).astype(np.float64)
+    ref = hqd.parameterize(verts, np.array([[c[0] for c in f] for f in f_in]))
+    # Blender's OBJ exporter writes 6 decimals and merges the UVs of one vertex that are closer
+    # than STD_UV_CONNECT_LIMIT (1e-4), hence the tolerance.
+    err = np.abs(uv - ref.corner_uv_unit).max()
+    assert err < 2e-4, "OBJ UVs differ from the library's by %g" % err
+    assert np.median(np.abs(uv - ref.corner_uv_unit)) < 1e-6
+
+    img = bpy.data.images.load(png)
+    assert tuple(img.size) == (160, 120), tuple(img.size)
+    px = np.array(img.pixels[:]).reshape(-1, 4)[:, :3]
+    blue = (px[:, 2] > px[:, 0] + 0.1).sum()          # the checker's blue squares
+    light = (px.min(axis=1) > 0.5).sum()               # its light squares
+    assert blue > 50 and light > 50, (blue, light)
+
+
+def off_input():
+    src = genus2_obj()
+    v, _, f = read_obj(src)
+    off = os.path.join(tmp, "genus2.off")
+    with open(off, "w") as fh:
+        fh.write("OFF\n# written by test_headless\n%d %d 0\n" % (len(v), len(f)))
+        for p in v:
+            fh.write("%.9g %.9g %.9g\n" % tuple(p))
+        for face in f:
+            fh.write("3 %d %d %d\n" % tuple(c[0] for c in face))
+    rc, so, se = headless("--mesh", off, "--loops", "auto", "--tolerance", "1e-5")
+    assert rc == 0, "exit %d\n%s" % (rc, se[-2000:])
+    assert any(l.startswith("hqd_uv: genus2: genus 2") for l in so.splitlines()), so[-1000:]
+
+
+def blend_with_seams():
+    common.clear_scene()
+    obj = common.quad_torus(48, 12)
+    obj.name = "Ring"
+    me = obj.data
+    loops = hqd.automatic_loops(np.array([v.co for v in me.vertices]),
+                                addon.meshdata.triangulate(addon.meshdata.MeshArrays(me)).triangles)
+    mask = common.edge_mask_of_cycles(obj, loops)
+    me.edges.foreach_set("use_seam", mask)
+    src = os.path.join(tmp, "ring.blend")
+    out = os.path.join(tmp, "ring_out.blend")
+    summary = os.path.join(tmp, "ring.json")
+    bpy.ops.wm.save_as_mainfile(filepath=src)
+    rc, so, se = headless("--object", "Ring", "--loops", "seams", "--out", out, "--summary", summary,
+                          blend=src)
+    assert rc == 0, "exit %d\n%s\n%s" % (rc, so[-2000:], se[-2000:])
+    info = json.load(open(summary))
+    assert info["loop_source"] == "seams" and info["loops"] == 1, info
+    bpy.ops.wm.open_mainfile(filepath=out)
+    ring = bpy.data.objects["Ring"]
+    me = ring.data
+    assert "HQD" in me.uv_layers and me.uv_layers.active.name == "HQD"
+    assert "HQD_zeros" in ring.vertex_groups
+    assert me.attributes.get("HQD_foliation") is not None
+    seams = np.zeros(len(me.edges), dtype=bool)
+    me.edges.foreach_get("use_seam", seams)
+    assert np.array_equal(seams, mask), "the seams changed (mark_seams is off)"
+    assert len(ring.hqd_loops) == 1 and ring.hqd_loops[0].length == len(loops[0])
+
+
+def errors():
+    cube = os.path.join(tmp, "cube.obj")
+    with open(cube, "w") as fh:
+        fh.write("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+                 "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n")
+    rc, so, se = headless("--mesh", cube)
+    assert rc == 2, "exit %d\n%s" % (rc, se[-2000:])
+    err = [l for l in se.splitlines() if l.startswith("error: ")]
+    assert len(err) == 1 and "genus 0" in err[0], se[-2000:]
+    print("   " + err[0])
+    rc, so, se = headless("--mesh", cube, "--out", os.path.join(tmp, "x.txt"))
+    assert rc == 2 and "--out must end in" in se, (rc, se[-1000:])
+
+
+checks.run("--mesh OBJ --out OBJ --render PNG", obj_round_trip)
+checks.run("--mesh OFF", off_input)
+checks.run(".blend --loops seams --out .blend", blend_with_seams)
+checks.run("errors: genus 0, bad --out", errors)
+checks.finish()

@@ -1,0 +1,144 @@
+# Packaging and registration:
+#   build/hqd_uv.zip has one top-level folder hqd_uv/ with the add-on, blender_manifest.toml and
+#   the bundled module hqd/ (what Preferences > Install needs in 3.x, and what a 4.2+ extension
+#   install accepts: Blender's pkg_zipfile_detect_subdir_or_none finds a manifest in a single
+#   top-level folder); the manifest has the fields the 4.2 schema 1.0.0 requires and the
+#   version of bl_info;
+#   a legacy install of the zip (Preferences > Install, in a child Blender with its own user
+#   scripts folder) enables and exposes the operators;
+#   register / unregister / register leaves no class behind;
+#   without the native module, the add-on still registers, says why, and the operators' poll
+#   is False with that reason.
+
+import os
+import shutil
+import subprocess
+import sys
+import tomllib
+import zipfile
+
+import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+addon = common.load_addon()
+checks = common.Checks()
+tmp = common.tmpdir()
+ZIP = os.path.join(common.build_dir(), "hqd_uv.zip")
+CLASSES = ("HQD_OT_parameterize", "HQD_OT_refresh_loops", "HQD_OT_select_automatic_loops",
+           "HQD_OT_select_loop", "HQD_OT_preview", "HQD_PT_main", "HQD_PT_solver", "HQD_UL_loops")
+
+
+def zip_layout():
+    assert os.path.isfile(ZIP), "no %s: build the target hqd_addon" % ZIP
+    names = zipfile.ZipFile(ZIP).namelist()
+    files = [n for n in names if not n.endswith("/")]
+    assert all(n.startswith("hqd_uv/") for n in names), [n for n in names if not n.startswith("hqd_uv/")]
+    for need in ("__init__.py", "operators.py", "panels.py", "props.py", "meshdata.py", "native.py",
+                 "preview.py", "headless.py", "blender_manifest.toml", "hqd/__init__.py"):
+        assert "hqd_uv/" + need in files, need
+    assert any(n.startswith("hqd_uv/hqd/_native") and n.endswith(".so") for n in files)
+    assert not any("__pycache__" in n or n.endswith(".pyc") for n in names)
+    # Blender 4.2's rule: the manifest at the root, or in exactly one top-level folder.
+    manifests = [n for n in files if n.endswith("/blender_manifest.toml") and n.count("/") == 1]
+    assert manifests == ["hqd_uv/blender_manifest.toml"], manifests
+
+
+def manifest_fields():
+    with zipfile.ZipFile(ZIP) as z:
+        m = tomllib.loads(z.read("hqd_uv/blender_manifest.toml").decode())
+    assert m["schema_version"] == "1.0.0"
+    assert m["id"] == "hqd_uv" and m["type"] == "add-on"
+    assert m["blender_version_min"] == "4.2.0"
+    assert m["license"] == ["SPDX:GPL-3.0-or-later"] and m["platforms"] == ["linux-x64"]
+    for key in ("name", "tagline", "maintainer", "version"):
+        assert isinstance(m[key], str) and m[key], key
+    # 4.2's validator: tagline at most 64 characters, not ending in punctuation.
+    assert len(m["tagline"]) <= 64 and m["tagline"][-1] not in ".!?,;:", m["tagline"]
+    assert tuple(int(x) for x in m["version"].split(".")) == addon.bl_info["version"]
+
+
+def legacy_install():
+    scripts = os.path.join(tmp, "user_scripts")
+    os.makedirs(scripts)
+    code = ("import bpy, sys\n"
+            "bpy.ops.preferences.addon_install(filepath=%r)\n"
+            "bpy.ops.preferences.addon_enable(module='hqd_uv')\n"
+            "import hqd_uv\n"
+            "assert hqd_uv.native.available(), hqd_uv.native.error\n"
+            "assert 'hqd_uv/hqd' in hqd_uv.native.origin.replace('\\\\', '/'), hqd_uv.native.origin\n"
+            "bpy.ops.mesh.primitive_torus_add()\n"
+            "assert bpy.ops.hqd.parameterize.poll()\n"
+            "print('INSTALLED', hqd_uv.__file__)\n" % ZIP)
+    env = dict(os.environ, BLENDER_USER_SCRIPTS=scripts)
+    p = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",
+                        "--python-expr", code], env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=120)
+    assert p.returncode == 0 and "INSTALLED" in p.stdout, p.stdout[-3000:]
+    line = [l for l in p.stdout.splitlines() if l.startswith("INSTALLED")][0]
+    assert line.split()[1].startswith(scripts), line
+    assert os.path.isfile(os.path.join(scripts, "addons", "hqd_uv", "blender_manifest.toml"))
+
+
+def _menu_funcs():
+    draw = bpy.types.VIEW3D_MT_uv_map.draw
+    return list(getattr(draw, "_draw_funcs", []))
+
+
+def re_register():
+    addon.unregister()
+    left = [c for c in CLASSES if hasattr(bpy.types, c)]
+    assert not left, left
+    assert not hasattr(bpy.types.Scene, "hqd_settings")
+    assert addon.panels.menu_func not in _menu_funcs()
+    addon.register()
+    assert all(hasattr(bpy.types, c) for c in CLASSES)
+    assert addon.panels.menu_func in _menu_funcs(), "no entry in UV > Unwrap"
+    common.clear_scene()
+    bpy.ops.mesh.primitive_torus_add()
+    assert bpy.ops.hqd.parameterize.poll()
+
+
+def without_module():
+    src = os.path.join(common.build_dir(), "addon", "hqd_uv")
+    dst = os.path.join(tmp, "bare", "hqd_uv")
+    os.makedirs(dst)
+    for name in os.listdir(src):
+        if name.endswith(".py"):
+            shutil.copy(os.path.join(src, name), dst)
+    code = ("import sys, bpy\n"
+            "sys.path = [p for p in sys.path if not __import__('os').path.isdir(p + '/hqd')]\n"
+            "sys.path.insert(0, %r)\n"
+            "import hqd_uv\n"
+            "hqd_uv.register()\n"
+            "assert not hqd_uv.native.available()\n"
+            "print('REASON', hqd_uv.native.error)\n"
+            "bpy.ops.mesh.primitive_torus_add()\n"
+            "assert not bpy.ops.hqd.parameterize.poll()\n"
+            "assert not bpy.ops.hqd.select_automatic_loops.poll()\n"
+            "assert bpy.ops.hqd.preview.poll()\n"
+            "try:\n"
+            "    bpy.ops.hqd.parameterize()\n"
+            "except RuntimeError as ex:\n"
+            "    print('POLL', ex)\n"
+            "hqd_uv.unregister()\n" % os.path.dirname(dst))
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    p = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",
+                        "--python-expr", code], env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=120)
+    assert p.returncode == 0, p.stdout[-3000:]
+    reason = [l for l in p.stdout.splitlines() if l.startswith("REASON")]
+    assert reason and "not bundled" in reason[0], p.stdout[-2000:]
+    print("   " + reason[0])
+    poll = [l for l in p.stdout.splitlines() if l.startswith("POLL")]
+    assert poll, p.stdout[-2000:]
+    print("   " + poll[0])
+
+
+checks.run("zip layout", zip_layout)
+checks.run("manifest", manifest_fields)
+checks.run("legacy install of the zip", legacy_install)
+checks.run("unregister and register again", re_register)
+checks.run("without the native module", without_module)
+checks.finish()
