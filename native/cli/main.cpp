@@ -2,8 +2,9 @@
 //
 //   hqd info MESH
 //   hqd generate --genus G --resolution N --out MESH.obj
-//   hqd loops MESH [--mode handles|tunnels|greedy] [--count K] [--out LOOPS.json]
-//   hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels] [--diffusion three-step|gtp] [--tol T] [--max-moves N]
+//   hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]
+//   hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels|pants] [--diffusion three-step|gtp] [--tol T] [--max-moves N]
+//               [--triangulation clamp|intrinsic]
 //               [--report REPORT.json] [--foliation-out F.json] [--quiet]
 //   hqd param MESH --loops LOOPS.json|auto[:MODE] --out OUT.obj [--v-method lsq|dual] [...foliate options]
 //               [--report REPORT.json] [--uv-svg LAYOUT.svg]
@@ -38,9 +39,9 @@ const char* kUsage =
     "usage:\n"
     "  hqd info MESH\n"
     "  hqd generate --genus G [--resolution N] --out MESH.obj\n"
-    "  hqd loops MESH [--mode handles|tunnels|greedy] [--count K] [--out LOOPS.json]\n"
-    "  hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels] [--diffusion three-step|gtp] [--tol T]\n"
-    "              [--max-moves N]\n"
+    "  hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]\n"
+    "  hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels|pants] [--diffusion three-step|gtp] [--tol T]\n"
+    "              [--max-moves N] [--triangulation clamp|intrinsic]\n"
     "              [--report REPORT.json] [--foliation-out F.json] [--quiet]\n"
     "  hqd param MESH --loops LOOPS.json|auto[:MODE] --out OUT.obj [--v-method lsq|dual]\n"
     "              [--diffusion three-step|gtp] [--tol T] [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]\n";

@@ -8,10 +8,11 @@ namespace hqd::detail {
 
 OddWalk shortest_odd_walk(const Connectivity& c, const std::vector<double>& cost, const std::vector<char>& odd,
                           const std::vector<int>& roots, const std::vector<char>& blocked, bool want_walk,
-                          bool simple_only) {
+                          bool simple_only, double bound) {
   const double inf = std::numeric_limits<double>::infinity();
   OddWalk best;
-  best.length = inf;
+  best.length = bound;
+  bool found = false;
   std::vector<double> dist(2 * c.n_vertices, inf);
   std::vector<int> parent(want_walk ? 2 * c.n_vertices : 0, -1), touched;
   auto is_blocked = [&](int v) { return !blocked.empty() && blocked[v]; };
@@ -30,7 +31,8 @@ OddWalk shortest_odd_walk(const Connectivity& c, const std::vector<double>& cost
     while (!pq.empty()) {
       auto [d, node] = pq.top();
       pq.pop();
-      if (d > dist[node] || d >= best.length) continue;
+      if (d >= best.length) break;  // the queue holds nothing shorter
+      if (d > dist[node]) continue;
       if (node == 2 * r + 1) {
         std::vector<int> walk;
         if (want_walk) {
@@ -46,6 +48,7 @@ OddWalk shortest_odd_walk(const Connectivity& c, const std::vector<double>& cost
         if (ok) {
           best.length = d;
           best.vertices = std::move(walk);
+          found = true;
         }
         break;
       }
@@ -64,7 +67,99 @@ OddWalk shortest_odd_walk(const Connectivity& c, const std::vector<double>& cost
       }
     }
   }
+  if (!found) best.length = inf;
   return best;
+}
+
+OddWalkBound odd_walk_bound(const Connectivity& c, const std::vector<double>& cost, const std::vector<char>& odd,
+                            const std::vector<int>& roots, const std::vector<char>& blocked) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> dist(2 * c.n_vertices, inf);
+  std::vector<int> label(2 * c.n_vertices, -1);
+  auto is_blocked = [&](int v) { return !blocked.empty() && blocked[v]; };
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+  for (int i = 0; i < static_cast<int>(roots.size()); ++i) {
+    const int r = roots[i];
+    if (is_blocked(r) || label[2 * r] >= 0) continue;
+    dist[2 * r] = 0.0;
+    label[2 * r] = i;
+    pq.push({0.0, 2 * r});
+  }
+  OddWalkBound out;
+  out.length = inf;
+  while (!pq.empty()) {
+    auto [d, node] = pq.top();
+    pq.pop();
+    if (d > dist[node]) continue;
+    if (d >= out.length) break;  // every pair not yet summed has one term >= d
+    const int v = node / 2, parity = node % 2;
+    const int other = 2 * v + (1 - parity);
+    // The odd-parity distance from the even roots equals the even-parity one from the odd roots.
+    if (dist[other] <= d && dist[other] + d < out.length) {
+      out.length = dist[other] + d;
+      out.root0 = label[parity == 0 ? node : other];
+      out.root1 = label[parity == 0 ? other : node];
+    }
+    for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+      const int u = c.star_nbr[k], e = c.star_spoke[k];
+      if (is_blocked(u)) continue;
+      const int next = 2 * u + (parity ^ odd[e]);
+      const double nd = d + cost[e];
+      if (nd < dist[next]) {
+        dist[next] = nd;
+        label[next] = label[node];
+        pq.push({nd, next});
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<int> left_spokes(const Connectivity& c, int prev, int v, int next) {
+  const int b = c.star_begin[v], n = c.valence(v);
+  int p = -1, m = -1;
+  for (int k = 0; k < n; ++k) {
+    if (c.star_nbr[b + k] == next) p = k;
+    if (c.star_nbr[b + k] == prev) m = k;
+  }
+  std::vector<int> out;
+  for (int k = (p + 1) % n; k != m; k = (k + 1) % n) out.push_back(c.star_spoke[b + k]);
+  return out;
+}
+
+NearestSources nearest_sources(const Connectivity& c, const std::vector<double>& cost,
+                               const std::vector<std::vector<int>>& groups, const std::vector<char>& passable) {
+  NearestSources ns;
+  ns.dist.assign(c.n_vertices, std::numeric_limits<double>::infinity());
+  ns.label.assign(c.n_vertices, -1);
+  ns.parent.assign(c.n_vertices, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+  for (int g = 0; g < static_cast<int>(groups.size()); ++g)
+    for (int v : groups[g])
+      if (ns.label[v] < 0) {
+        ns.dist[v] = 0.0;
+        ns.label[v] = g;
+        pq.push({0.0, v});
+      }
+  while (!pq.empty()) {
+    auto [d, v] = pq.top();
+    pq.pop();
+    if (d > ns.dist[v]) continue;
+    for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+      const int u = c.star_nbr[k];
+      if (!passable[u]) continue;
+      const double nd = d + cost[c.star_spoke[k]];
+      if (nd < ns.dist[u]) {
+        ns.dist[u] = nd;
+        ns.label[u] = ns.label[v];
+        ns.parent[u] = v;
+        pq.push({nd, u});
+      }
+    }
+  }
+  return ns;
 }
 
 }  // namespace hqd::detail

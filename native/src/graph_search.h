@@ -4,6 +4,7 @@
 
 #include "hqd/mesh.h"
 
+#include <limits>
 #include <numeric>
 #include <vector>
 
@@ -33,9 +34,40 @@ struct OddWalk {
   double length = 0.0;        ///< +inf if there is none
   std::vector<int> vertices;  ///< the walk without its repeated end (only if want_walk)
 };
-/// With `simple_only`, walks that repeat a vertex are skipped (the next root is tried).
+/// With `simple_only`, walks that repeat a vertex are skipped (the next root is tried).  Only
+/// walks shorter than `bound` are looked for (none found: length +inf).
 OddWalk shortest_odd_walk(const Connectivity& c, const std::vector<double>& cost, const std::vector<char>& odd,
                           const std::vector<int>& roots, const std::vector<char>& blocked, bool want_walk,
-                          bool simple_only);
+                          bool simple_only, double bound = std::numeric_limits<double>::infinity());
+
+/// A lower bound on shortest_odd_walk over the same roots, from one multi-source search in the
+/// double cover: a closed odd walk through a root passes a vertex x with d0(x) + d1(x) <= its
+/// length, d0 / d1 being the distance from the nearest root at even / odd parity.  `root0` and
+/// `root1` (indices into roots) are the nearest roots at the minimizing x; the shortest walk
+/// usually passes between them.  length +inf (roots -1) if no odd walk exists.
+struct OddWalkBound {
+  double length = 0.0;
+  int root0 = -1, root1 = -1;
+};
+OddWalkBound odd_walk_bound(const Connectivity& c, const std::vector<double>& cost, const std::vector<char>& odd,
+                            const std::vector<int>& roots, const std::vector<char>& blocked);
+
+/// Spokes of v strictly left of the path prev -> v -> next: counter-clockwise from the spoke to
+/// `next` to the spoke to `prev`, both excluded (the "rungs" of a strip in loops.cpp).  Crossing
+/// counts of a closed walk with the path, taken on these spokes (each used once = one crossing),
+/// give its Z/2 intersection number with the path.  \pre prev and next are neighbours of v.
+std::vector<int> left_spokes(const Connectivity& c, int prev, int v, int next);
+
+/// Multi-source Dijkstra: the nearest group of sources of every vertex (a graph Voronoi
+/// diagram).  Sources have distance 0 and the label of the first group holding them; the search
+/// enters only vertices marked in `passable` (#V), but leaves every source.  Ties go to the
+/// vertex popped first (smaller distance, then smaller index): deterministic.
+struct NearestSources {
+  std::vector<double> dist;  ///< #V, +inf where not reached
+  std::vector<int> label;    ///< #V group index, -1 where not reached
+  std::vector<int> parent;   ///< #V previous vertex on the path from the source, -1 at a source
+};
+NearestSources nearest_sources(const Connectivity& c, const std::vector<double>& cost,
+                               const std::vector<std::vector<int>>& groups, const std::vector<char>& passable);
 
 }  // namespace hqd::detail

@@ -1,4 +1,5 @@
-// Automatic admissible loops (handles, tunnels): g loops, admissible, jointly non-separating,
+// Automatic admissible loops: handles and tunnels (g loops, jointly non-separating) and pants
+// (3g - 3 loops cutting the surface into 2g - 2 pairs of pants; 1 loop at genus 1); admissible,
 // deterministic; the three-step diffusion from them is pole-free with zeros of index 4 - 4g.
 #include "support.h"
 
@@ -8,15 +9,28 @@ using namespace hqd;
 
 namespace {
 
+int expected_count(AutoLoopMode mode, int g) {
+  return mode == AutoLoopMode::Pants && g >= 2 ? 3 * g - 3 : (mode == AutoLoopMode::Pants ? 1 : g);
+}
+
 void check_system(const LoadedMesh& m, AutoLoopMode mode, bool diffuse, const std::string& name) {
   const auto c = build_connectivity(m.mesh);
   const int g = m.report.genus;
   AutoLoopOptions o;
   o.mode = mode;
   const auto loops = automatic_loops(m.mesh, c, g, o);
-  ASSERT_EQ(static_cast<int>(loops.size()), g) << name;
+  ASSERT_EQ(static_cast<int>(loops.size()), expected_count(mode, g)) << name;
   EXPECT_NO_THROW(initial_foliation(c, g, loops)) << name;
-  EXPECT_EQ(cut_pieces(c, loops).size(), 1u) << name << ": the loops together must not separate";
+  const auto pieces = cut_pieces(c, loops);
+  if (mode == AutoLoopMode::Pants && g >= 2) {
+    EXPECT_EQ(static_cast<int>(pieces.size()), 2 * g - 2) << name;
+    for (const auto& p : pieces) {
+      EXPECT_EQ(p.genus, 0) << name << ": every piece is a pair of pants";
+      EXPECT_EQ(p.boundaries.size(), 3u) << name << ": every piece is a pair of pants";
+    }
+  } else {
+    EXPECT_EQ(pieces.size(), 1u) << name << ": the loops together must not separate";
+  }
   const auto again = automatic_loops(m.mesh, c, g, o);
   ASSERT_EQ(again.size(), loops.size());
   for (size_t i = 0; i < loops.size(); ++i) EXPECT_EQ(again[i].vertices, loops[i].vertices) << name;
@@ -33,6 +47,15 @@ void check_system(const LoadedMesh& m, AutoLoopMode mode, bool diffuse, const st
 
 }  // namespace
 
+TEST(AutoLoops, ModeNames) {
+  for (AutoLoopMode mode : {AutoLoopMode::Handles, AutoLoopMode::Tunnels, AutoLoopMode::Pants})
+    EXPECT_EQ(parse_auto_loop_mode(auto_loop_mode_name(mode)), mode);
+  EXPECT_STREQ(auto_loop_mode_name(AutoLoopMode::Pants), "pants");
+  const auto message = test::error_of([] { parse_auto_loop_mode("pant"); });
+  EXPECT_NE(message.find("pants"), std::string::npos) << message;
+  EXPECT_NE(message.find("'pant'"), std::string::npos) << message;
+}
+
 TEST(AutoLoops, ProceduralGenusOneToSix) {
   for (int g = 1; g <= 6; ++g) {
     const auto m = test::load_tri_mesh(generate_surface({g, 8}));
@@ -47,10 +70,41 @@ TEST(AutoLoops, ProceduralGenusOneToSix) {
   EXPECT_EQ(automatic_loops(torus.mesh, c, 1, {AutoLoopMode::Tunnels}).front().vertices.size(), 24u);
 }
 
+// The pretzel of generate_surface is a row of g fused rings: tubes meeting at 2g - 2 trivalent
+// junctions, so its natural pants are the 3g - 3 tube meridians (about 2 pi 0.38 = 2.4 long
+// around a ring, a little more around the bars where two rings fuse).  Resolutions 6 to 12 (7 to
+// 13 edges around a tube); at 4 some piece gets too crowded (5 edges around) for g = 5 and 8.
+TEST(AutoLoops, PantsProcedural) {
+  for (int g = 1; g <= 6; ++g) {
+    const auto m = test::load_tri_mesh(generate_surface({g, 8}));
+    const std::string name = "procedural g" + std::to_string(g) + " pants";
+    check_system(m, AutoLoopMode::Pants, true, name);
+    const auto c = build_connectivity(m.mesh);
+    const auto handles = automatic_loops(m.mesh, c, g, {AutoLoopMode::Handles});
+    const auto pants = automatic_loops(m.mesh, c, g, {AutoLoopMode::Pants});
+    for (int i = 0; i < g; ++i) EXPECT_EQ(pants[i].vertices, handles[i].vertices) << name << ": handles come first";
+    for (const auto& L : pants) {
+      const double length = loop_length(m.mesh, L.vertices);
+      EXPECT_GT(length, 2.0) << name;
+      EXPECT_LT(length, 3.6) << name << ": a tube meridian";
+    }
+  }
+  for (int g : {2, 4, 7})
+    for (int res : {6, 12}) {
+      const auto m = test::load_tri_mesh(generate_surface({g, res}));
+      check_system(m, AutoLoopMode::Pants, false, "procedural g" + std::to_string(g) + " res " + std::to_string(res));
+    }
+  // Genus 1: the handle loop (the torus meridian).
+  const auto torus = test::load_tri_mesh(make_torus(24, 10));
+  const auto c = build_connectivity(torus.mesh);
+  const auto loops = automatic_loops(torus.mesh, c, 1, {AutoLoopMode::Pants});
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_EQ(loops.front().vertices.size(), 10u);
+}
+
 // Every closed genus >= 1 shared mesh: the systems exist and are admissible; the diffusion runs
-// on the small ones (the larger ones belong to the benchmark).  Known gaps (see the issue note):
-// seahorse_50k (genus 8, slivers down to 0.001 degrees) yields 7 of 8 handle loops, and
-// wheel_28k (genus 11) has no tunnel system yet.
+// on the small ones (the larger ones belong to the benchmark).  Known gap (see the issue note):
+// wheel_28k (genus 11, slivers down to 0.07 degrees) has no tunnel system yet.
 TEST(AutoLoops, SharedMeshes) {
   struct Case {
     const char* file;
@@ -64,7 +118,7 @@ TEST(AutoLoops, SharedMeshes) {
       {"3holes_15k.off", true, true, false},     {"genus3_7k.off", true, true, false},
       {"fertility_4k.off", true, true, true},    {"deckel_5k.off", true, true, true},
       {"fertility_23k.off", true, true, false},  {"botijo_41k.off", true, true, false},
-      {"wheel_28k.off", true, false, false},
+      {"seahorse_50k.off", true, true, false},   {"wheel_28k.off", true, false, false},
   };
   int found = 0;
   for (const auto& k : cases) {
@@ -74,6 +128,36 @@ TEST(AutoLoops, SharedMeshes) {
     const auto m = load_mesh(*path);
     if (k.handles) check_system(m, AutoLoopMode::Handles, k.diffuse, std::string(k.file) + " handles");
     if (k.tunnels) check_system(m, AutoLoopMode::Tunnels, k.diffuse, std::string(k.file) + " tunnels");
+  }
+  if (found == 0) GTEST_SKIP() << "shared meshes not present";
+}
+
+// Pants on every closed genus >= 1 shared mesh (3g - 3 loops, 2g - 2 pairs of pants); the
+// diffusion from them on one small mesh (< 12k vertices) of each genus 2, 3, 4, and deckel_5k
+// (inward normals).  At genus 1 pants are the handle loop (diffused in SharedMeshes).  Not on
+// sculpt_6k, where it ends with a pole, unconverged, as from its tunnel loops (slivers down to
+// 0.9 degrees); genus3_7k is left out for time.  Known gaps:
+// seahorse_50k (16 of 21 loops) and wheel_28k (19 of 30): their handle loops crowd (clusters of
+// tiny handles; a back face of a few huge triangles, within 3 edges of everything), so some piece
+// keeps >= 3 boundaries whose rings touch, and no loop fits between them.
+TEST(AutoLoops, PantsSharedMeshes) {
+  struct Case {
+    const char* file;
+    bool diffuse;
+  };
+  const Case cases[] = {
+      {"trefoil_knot_1k.off", false}, {"bob_5k.off", false},       {"kitten_10k.off", false},
+      {"rocker_arm_10k.obj", false}, {"kitten_53k.obj", false},    {"eight_5k.off", true},
+      {"sculpt_6k.off", false},      {"3holes_4k.off", true},      {"3holes_15k.off", false},
+      {"genus3_7k.off", false},      {"fertility_4k.off", true},   {"deckel_5k.off", true},
+      {"fertility_23k.off", false},  {"botijo_41k.off", false},
+  };
+  int found = 0;
+  for (const auto& k : cases) {
+    const auto path = test::shared_mesh(k.file);
+    if (!path) continue;
+    ++found;
+    check_system(load_mesh(*path), AutoLoopMode::Pants, k.diffuse, std::string(k.file) + " pants");
   }
   if (found == 0) GTEST_SKIP() << "shared meshes not present";
 }

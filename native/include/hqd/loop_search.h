@@ -8,8 +8,17 @@
 //
 // `automatic_loops` builds admissible systems from them: `Handles`, g disjoint loops that do not
 // separate the surface even together, chosen shortest first (one around each handle, the
-// paper's Fig. 21); `Tunnels`, for each handle loop the shortest closed path crossing it once and
-// no other handle loop, the g of them disjoint.  (The 3g - 3 pants system is still to come.)
+// paper's Fig. 21), completed if need be by generators of the surface cut along those found;
+// `Tunnels`, for each handle loop the shortest closed path crossing it once and no other handle
+// loop, the g of them disjoint; `Pants`, a maximal system of 3g - 3 loops (the right end of the
+// paper's Fig. 20): the g handle loops, which leave a sphere with 2g holes, then 2g - 3 splitting
+// loops, until the cut is 2g - 2 pairs of pants (spheres with 3 boundaries).  Each splitting loop
+// is the shortest closed edge path found that splits a piece with k >= 4 boundaries into two with
+// >= 3 each, so it is neither contractible nor homotopic to a loop before it: boundaries are
+// joined by shortest paths (a spanning tree of a graph Voronoi diagram of their rings), and the
+// loop is the shortest closed walk, two edges or more off every loop (strips stay disjoint), that
+// avoids the paths of each side and crosses one path between the sides an odd number of times.
+// Walks hugging old loops one edge off (on the side away from their strips) are a fallback.
 #pragma once
 
 #include "hqd/loops.h"
@@ -31,9 +40,10 @@ std::vector<std::vector<int>> candidate_loops(const TriMesh& mesh, const Connect
 enum class AutoLoopMode {
   Handles,  ///< g short, disjoint, jointly non-separating loops
   Tunnels,  ///< g disjoint loops, the i-th crossing the i-th handle loop once
+  Pants,    ///< 3g - 3 disjoint loops cutting the surface into 2g - 2 pairs of pants (1 loop at g = 1)
 };
 
-/// "handles" or "tunnels" -> the mode.  \throw InvalidInput naming the accepted modes.
+/// "handles", "tunnels" or "pants" -> the mode.  \throw InvalidInput naming the accepted modes.
 AutoLoopMode parse_auto_loop_mode(const std::string& name);
 const char* auto_loop_mode_name(AutoLoopMode mode);
 
@@ -43,8 +53,12 @@ struct AutoLoopOptions {
   double weight = 1.0;  ///< weight of every loop
 };
 
-/// An admissible system found automatically; deterministic for a given mesh.
+/// An admissible system found automatically; deterministic for a given mesh.  Pants returns the
+/// g handle loops first, then the splitting loops in the order they were found.
 /// \throw TopologyError if the candidates do not contain such a system (it names the mode).
+///        Pants: also when loops lie so close (rings touching, as around the clusters of tiny
+///        handles of seahorse_50k or the few huge triangles of wheel_28k's back face) that some
+///        piece has no split left.
 std::vector<Loop> automatic_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& opts = {});
 
 /// Up to `how_many` distinct admissible loop sets of 1 .. 3g - 3 loops (cycling through the
