@@ -9,7 +9,7 @@ Options (after `--`):
     --loops SOURCE         selected (default for a .blend: the saved edge selection; nothing
                            selected means automatic), seams (edges marked as seams), auto
                            (default with --mesh)
-    --auto-mode MODE       handles (default) or tunnels
+    --auto-mode MODE       handles (default), tunnels or pants
     --weights W1,W2,...    weights of the selected / seam loops, in the order of the loop list
     --uv-name NAME         UV map to write (default HQD); --overwrite replaces an existing one
     --mark-seams           replace the seams by the layout's cut
@@ -50,7 +50,7 @@ def parse_args(argv):
     p.add_argument("--object")
     p.add_argument("--mesh")
     p.add_argument("--loops", choices=("selected", "seams", "auto"))
-    p.add_argument("--auto-mode", choices=("handles", "tunnels"), default="handles")
+    p.add_argument("--auto-mode", choices=("handles", "tunnels", "pants"), default="handles")
     p.add_argument("--weights")
     p.add_argument("--uv-name", default="HQD")
     p.add_argument("--overwrite", action="store_true")

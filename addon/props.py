@@ -11,6 +11,7 @@ LOOP_SOURCE_ITEMS = [
 AUTO_MODE_ITEMS = [
     ('handles', "Handles", "One loop around each handle (g loops)"),
     ('tunnels', "Tunnels", "One loop through each tunnel (g loops)"),
+    ('pants', "Pants", "A pants decomposition: the g handle loops and 2g - 3 more (3g - 3 in all)"),
 ]
 DIFFUSION_ITEMS = [
     ('three-step', "Three-Step", "The paper's three-step diffusion (Algorithm 2)"),

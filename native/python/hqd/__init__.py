@@ -72,7 +72,7 @@ def parameterize(
 
     vertices: (V, 3) floats; triangles: (F, 3) vertex indices, consistently oriented.
     loops: closed edge loops as vertex cycles (last vertex not repeated); None or [] finds
-        them automatically (`auto_mode`: "handles" or "tunnels").
+        them automatically (`auto_mode`: "handles", "tunnels" or "pants").
     weights: one positive weight per loop (default 1).
     v_method: "lsq" (seamless least-squares conjugate, default) or "dual" (the paper's Alg. 3).
     diffusion: "three-step" (the paper's Algorithm 2) or "gtp" (the baseline).
@@ -112,7 +112,7 @@ def parameterize(
 
 
 def automatic_loops(vertices, triangles, mode: str = "handles") -> List[List[int]]:
-    """An admissible loop system found automatically ("handles" or "tunnels"), as vertex cycles."""
+    """An admissible loop system found automatically ("handles", "tunnels" or "pants"), as vertex cycles."""
     return [list(c) for c in _native.automatic_loops(vertices, triangles, mode)]
 
 
