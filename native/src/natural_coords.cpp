@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <functional>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -77,10 +78,12 @@ struct Working {
   std::vector<char> blocked;      // #E_w: tripod edges p - x with x != anchor (never cut)
   std::vector<int> face_origin;   // #F_w -> input face
   std::vector<int> tripod_of_face;  // #F_in: tripod vertex of a split face, else -1
+  std::vector<char> collapsed;    // #F_w: zero area in the flat metric (between merged zeros): no v energy
 };
 
+// collapsed: (input face, a, b): the sub-triangle of that split face holding corners a and b.
 Working build_working(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
-                      const std::vector<ZeroPoint>& zeros) {
+                      const std::vector<ZeroPoint>& zeros, const std::vector<std::array<int, 3>>& collapsed) {
   Working w;
   w.mesh = mesh;
   w.tripod_of_face.assign(conn.n_faces, -1);
@@ -122,17 +125,35 @@ Working build_working(const TriMesh& mesh, const Connectivity& conn, const std::
   }
   for (int f = 0; f < c.n_faces; ++f)
     if (w.face_origin[f] < 0) throw SolverError("working mesh: face " + str(f) + " has no input face");
+  w.collapsed.assign(c.n_faces, 0);
+  for (const auto& [f, a, b] : collapsed) {
+    const int p = w.tripod_of_face[f];
+    bool found = false;
+    for (int k = p < 0 ? 0 : c.star_begin[p]; p >= 0 && k < c.star_begin[p + 1]; ++k) {
+      const int g = c.star_face[k];
+      if (corner_of(c, g, a) >= 0 && corner_of(c, g, b) >= 0) w.collapsed[g] = 1, found = true;
+    }
+    if (!found) throw SolverError("working mesh: face " + str(f) + " has no sub-triangle at " + str(a) + ", " + str(b));
+  }
   return w;
 }
 
 // ---------------------------------------------------------------------------------------------
 // Stage 2: the cut graph (tree-cotree, pruned, every zero kept).
 
-std::vector<char> cut_graph(const Working& w) {
+// keep: #E_in (or empty), input edges the cut should not use (NaturalCoordsOptions::uncut_edges):
+// the shortest-path tree avoids them (a large length penalty keeps every vertex reachable) and
+// the dual tree takes them first, so they end up cut only if nothing else closes the disk.
+std::vector<char> cut_graph(const Working& w, const std::vector<char>& keep) {
   const Connectivity& c = w.conn;
   const TriMesh& m = w.mesh;
   std::vector<double> len(c.n_edges);
   for (int e = 0; e < c.n_edges; ++e) len[e] = (point(m, c.edge_vertices[e][0]) - point(m, c.edge_vertices[e][1])).norm();
+  double total = 0.0;
+  for (double l : len) total += l;
+  auto kept = [&](int e) { return e < static_cast<int>(keep.size()) && keep[e]; };
+  for (int e = 0; e < c.n_edges; ++e)
+    if (kept(e)) len[e] += total;
 
   int root = 0;
   for (int v = 0; v < c.n_vertices; ++v)
@@ -181,8 +202,14 @@ std::vector<char> cut_graph(const Working& w) {
       in_cotree[e] = 1;
       continue;
     }
+    if (kept(e)) continue;  // after the blocked ones, below
     order.push_back({dist[c.edge_vertices[e][0]] + dist[c.edge_vertices[e][1]] + len[e], e});
   }
+  for (int e = 0; e < c.n_edges; ++e)
+    if (!in_tree[e] && !w.blocked[e] && kept(e) && ds.unite(c.edge_faces[e][0], c.edge_faces[e][1])) in_cotree[e] = 1;
+  for (int e = 0; e < c.n_edges; ++e)  // a kept edge that closes a dual cycle competes like the others
+    if (!in_tree[e] && !w.blocked[e] && kept(e) && !in_cotree[e])
+      order.push_back({dist[c.edge_vertices[e][0]] + dist[c.edge_vertices[e][1]] + len[e], e});
   std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
   for (const auto& [wt, e] : order)
     if (ds.unite(c.edge_faces[e][0], c.edge_faces[e][1])) in_cotree[e] = 1;
@@ -624,6 +651,7 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
   std::vector<Eigen::Triplet<double>> lt;
   Eigen::VectorXd b = Eigen::VectorXd::Zero(nd);
   for (int f = 0; f < c.n_faces; ++f) {
+    if (w.collapsed[f]) continue;  // its image is a segment: any energy there would fold its neighbours
     const auto& fv = c.face_vertices[f];
     const Vec3 x[3] = {point(w.mesh, fv[0]), point(w.mesh, fv[1]), point(w.mesh, fv[2])};
     Vec3 n = OpenMesh::cross(x[1] - x[0], x[2] - x[0]);
@@ -664,6 +692,155 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
   return std::vector<double>(v.data(), v.data() + nd);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Stage 4, the paper's way (Sec. 5.5, Algorithm 3): v from the Hodge dual of F.
+//
+// Dual 1-form.  Across working edge a -> b (counter-clockwise in face L, R on the other side),
+//   vt(L) - vt(R) = alpha_ab (u_b - u_a),
+// the discrete Hodge star of du: |alpha du| = alpha F is the paper's F~c on the dual edge, and
+// the sign is u's orientation of the edge (the o / x markers of F, read off the integrated u).
+// Around a regular vertex the sum of these steps is A_up - A_down, zero exactly when F is
+// coclosed there (ALGORITHM.md Sec. 3), so the form is closed on the dual of the cut disk.
+// Tripod edges carry alpha = 0: the three sub-triangles of a zero face are one dual vertex and
+// the dual integration is that of the input mesh, whose F is coclosed for the input alpha.
+//
+// Integration (step 8).  The form is closed only to the diffusion's tolerance; vt on the
+// working faces is its least-squares integral over the uncut edges (the exact form nearest to
+// it, path-independent; equal to the path integral when the form is closed).
+//
+// Extended mesh (steps 1-6).  Each vertex copy of the cut disk gets its whole 1-ring: the faces
+// beyond the cut are carried into its chart by the transition of vt across each cut arc,
+// vt(R) = s (vt(L) - step) + c_arc, with u's sign s and c_arc the mean over the arc's edges
+// (the integral of the form across the cut, as on the paper's extended mesh).
+//
+// Eq. 2 (steps 9-10).  v of a vertex copy is the mean of vt over the input faces of its 1-ring,
+// unrolled from its own wedge once around.  At an odd zero (a simple zero vertex, a tripod
+// vertex) the ring does not close: going once around maps vt -> -vt + c, and v is its fixed
+// point c / 2 -- the value of the dual zero, which Sec. 5.4 places on the same primal vertex
+// (for a simple zero this is exactly the paper's dual tripod: the point (A1 + A2 - A3) / 2 from
+// the dual vertex between sectors 1 and 2, etc.).
+
+struct DualV {
+  std::vector<double> v;  // per disk vertex
+  double closure = 0.0;   // max |vt_L - vt_R - step| over uncut edges / max |step|
+};
+
+DualV solve_v_dual(const Working& w, const Disk& disk, const std::vector<char>& cut, const std::vector<double>& u,
+                   const std::vector<double>& alpha_w, std::vector<Arc>& arcs) {
+  const Connectivity& c = w.conn;
+  const int nf = c.n_faces;
+  // alpha (u_b - u_a) across the edge opposite corner i of f, a -> b counter-clockwise in f:
+  // vt(f) - vt(other face).
+  auto step = [&](int f, int i) {
+    const int e = c.face_edges[f][i];
+    return alpha_w[e] * (u[disk.corner[f][(i + 2) % 3]] - u[disk.corner[f][(i + 1) % 3]]);
+  };
+  auto step_across = [&](int f, int e) {
+    for (int i = 0; i < 3; ++i)
+      if (c.face_edges[f][i] == e) return step(f, i);
+    throw SolverError("dual v: edge " + str(e) + " is not an edge of face " + str(f));
+  };
+
+  // Least-squares integral: vt^T Lg vt - 2 b^T vt, Lg the dual graph's Laplacian; vt(0) = 0.
+  std::vector<Eigen::Triplet<double>> lt;
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(nf);
+  double step_max = 0.0;
+  for (int e = 0; e < c.n_edges; ++e) {
+    if (cut[e]) continue;
+    const int f0 = c.edge_faces[e][0], f1 = c.edge_faces[e][1];
+    const double s = step_across(f0, e);
+    step_max = std::max(step_max, std::abs(s));
+    lt.emplace_back(f0, f0, 1.0);
+    lt.emplace_back(f1, f1, 1.0);
+    lt.emplace_back(f0, f1, -1.0);
+    lt.emplace_back(f1, f0, -1.0);
+    b[f0] += s;
+    b[f1] -= s;
+  }
+  lt.emplace_back(0, 0, 1.0);
+  Eigen::SparseMatrix<double> Lg(nf, nf);
+  Lg.setFromTriplets(lt.begin(), lt.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(Lg);
+  if (ldlt.info() != Eigen::Success) throw SolverError("dual v: factorisation failed");
+  const Eigen::VectorXd vt = ldlt.solve(b);
+  if (ldlt.info() != Eigen::Success || !vt.allFinite()) throw SolverError("dual v: the dual integral is not finite");
+  DualV r;
+  if (!(step_max > 0.0)) throw SolverError("dual v: the Hodge dual of F is zero on every uncut edge");
+  for (int e = 0; e < c.n_edges; ++e) {
+    if (cut[e]) continue;
+    const int f0 = c.edge_faces[e][0], f1 = c.edge_faces[e][1];
+    r.closure = std::max(r.closure, std::abs(vt[f0] - vt[f1] - step_across(f0, e)));
+  }
+  r.closure /= step_max;
+
+  // Transition of vt across each cut arc, and the arc of each cut edge with its (left, right) faces.
+  std::vector<double> c_vt(arcs.size(), 0.0);
+  std::vector<std::array<int, 3>> cut_edge(c.n_edges, {-1, -1, -1});  // (arc, left, right)
+  for (size_t a = 0; a < arcs.size(); ++a) {
+    const Arc& arc = arcs[a];
+    double sum = 0.0;
+    for (size_t i = 0; i < arc.edges.size(); ++i) {
+      const auto [fl, fr] = arc.faces[i];
+      sum += vt[fr] - arc.sign * (vt[fl] - step_across(fl, arc.edges[i]));
+      cut_edge[arc.edges[i]] = {static_cast<int>(a), fl, fr};
+    }
+    c_vt[a] = sum / static_cast<double>(arc.edges.size());
+  }
+
+  // Eq. 2 on the extended mesh, per vertex copy.
+  r.v.assign(disk.n, 0.0);
+  std::vector<char> done(disk.n, 0);
+  std::map<int, std::pair<double, int>> per_input;  // input face -> (sum of vt, sub-faces)
+  for (int x = 0; x < c.n_vertices; ++x) {
+    const int b0 = c.star_begin[x], n = c.valence(x);
+    bool any_cut = false;
+    for (int k = 0; k < n; ++k) any_cut = any_cut || cut[c.star_spoke[b0 + k]];
+    for (int k0 = 0; k0 < n; ++k0) {
+      if (any_cut ? !cut[c.star_spoke[b0 + k0]] : k0 > 0) continue;
+      const int f0 = c.star_face[b0 + k0];
+      const int d = disk.corner[f0][corner_of(c, f0, x)];
+      // (sg, off): the chart of the current face -> the chart of copy d, y -> sg y + off.
+      double sg = 1.0, off = 0.0;
+      auto cross = [&](int g, int e) {
+        const auto [a, fl, fr] = cut_edge[e];
+        if (a < 0) throw SolverError("dual v: a cut spoke of vertex " + str(x) + " has no arc");
+        const double s = arcs[a].sign;
+        if (g == fl) off -= sg * s * c_vt[a];
+        else if (g == fr) off += sg * c_vt[a];
+        else throw SolverError("dual v: face " + str(g) + " is on neither side of cut edge " + str(e));
+        sg *= s;
+      };
+      per_input.clear();
+      for (int j = 0; j < n; ++j) {
+        const int k = (k0 + j) % n, h = c.star_face[b0 + k];
+        if (j > 0 && cut[c.star_spoke[b0 + k]]) cross(c.star_face[b0 + (k + n - 1) % n], c.star_spoke[b0 + k]);
+        auto& acc = per_input[w.face_origin[h]];
+        acc.first += sg * vt[h] + off;
+        ++acc.second;
+      }
+      if (any_cut) cross(c.star_face[b0 + (k0 + n - 1) % n], c.star_spoke[b0 + k0]);  // once around
+      if (w.is_zero[x] && any_cut && sg < 0.0) {
+        r.v[d] = 0.5 * off;  // the fixed point of vt -> -vt + off
+      } else {
+        double mean = 0.0;
+        for (const auto& [face, acc] : per_input) mean += acc.first / acc.second;
+        r.v[d] = mean / static_cast<double>(per_input.size());
+      }
+      done[d] = 1;
+    }
+  }
+  for (int d = 0; d < disk.n; ++d)
+    if (!done[d]) throw SolverError("dual v: disk vertex " + str(d) + " got no value");
+
+  // The arcs' v offsets: a least-squares fit; the dual map is not exactly seamless.
+  for (Arc& a : arcs) {
+    double sum = 0.0;
+    for (const Pair& p : a.pairs) sum += r.v[p.right] - a.sign * r.v[p.left];
+    a.cv = sum / static_cast<double>(a.pairs.size());
+  }
+  return r;
+}
+
 
 // ---------------------------------------------------------------------------------------------
 // Stages 1-4 for one choice of anchors.
@@ -678,15 +855,21 @@ struct Stages {
   double u_residual = 0.0;       // absolute
   double u_transition = 0.0;     // absolute
   double uv_scale = 0.0;         // diagonal of the UV bounding box
+  VMethod method = VMethod::Lsq;
+  double dual_closure = 0.0;     // VMethod::Dual: DualV::closure
 };
 
+// alpha: #E_in Hodge-star weights (used by VMethod::Dual only).
 Stages run_stages(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
-                  const std::vector<ZeroPoint>& zeros, double tau, double tol, double Fmax) {
+                  const std::vector<ZeroPoint>& zeros, double tau, double tol, double Fmax, VMethod method,
+                  const std::vector<double>& alpha, const std::vector<std::array<int, 3>>& collapsed,
+                  const std::vector<char>& keep) {
   Stages s;
-  s.w = build_working(mesh, conn, F, zeros);
+  s.method = method;
+  s.w = build_working(mesh, conn, F, zeros, collapsed);
   const Working& w = s.w;
   const Connectivity& wc = w.conn;
-  s.cut = cut_graph(w);
+  s.cut = cut_graph(w, keep);
   const CutCheck wcut = check_cut(wc, s.cut);
   if (!wcut.is_disk())
     throw SolverError("cut graph: the cut working mesh is not a disk (Euler characteristic " + str(wcut.euler_characteristic) +
@@ -714,7 +897,16 @@ Stages run_stages(const TriMesh& mesh, const Connectivity& conn, const std::vect
   if (!(s.u_transition <= tol))
     throw SolverError("u's seam transition is not constant along an arc: deviation " +
                       std::to_string(s.u_transition / Fmax) + " of max F");
-  const std::vector<double> v = solve_v(w, s.disk, u, s.arcs);
+  std::vector<double> v;
+  if (method == VMethod::Lsq) {
+    v = solve_v(w, s.disk, u, s.arcs);
+  } else {
+    std::vector<double> alpha_w(wc.n_edges, 0.0);  // tripod edges: no dual flux
+    std::copy(alpha.begin(), alpha.end(), alpha_w.begin());
+    DualV dv = solve_v_dual(w, s.disk, s.cut, u, alpha_w, s.arcs);
+    s.dual_closure = dv.closure;
+    v = std::move(dv.v);
+  }
   s.z.resize(s.disk.n);
   double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   double hi[2] = {-lo[0], -lo[1]};
@@ -752,10 +944,15 @@ int source_face(const Working& w, int f) {
   return p < 0 ? f : sub_face_opposite(w.conn, p, w.anchor[p]);
 }
 
-// The zero's UV P carried around vertex x (a corner of p's face) into each of x's charts, by
-// the exact seam transitions, starting from the face after the spoke x - p (whose chart holds
-// p at P).  Out: (disk vertex of x, value).  False if going once around does not return to P.
-bool transport(const Stages& s, int x, int p, const Uv& P, std::vector<std::pair<int, Uv>>& out) {
+// A zero's UV carried around vertex x (a corner of the face of tripod vertex p) into each copy
+// of x (disk vertex), starting from the copy after the spoke x - p, whose chart holds p at
+// fixed[that copy].  Copies in `fixed` take that value (lsq: it must agree with the carried one
+// within tol, else false; tol < 0: no check -- the dual v is not exactly seamless), the others
+// the value carried across each cut spoke: by the point reflection about the tripod vertex's UV
+// across a slit (the transition of a simple zero's slit), else by the chart change read off the
+// two copies of x.  Out: (copy, value), each copy of x once.
+bool transport(const Stages& s, int x, int p, const std::map<int, Uv>& fixed, std::vector<std::pair<int, Uv>>& out,
+               double tol) {
   const Connectivity& wc = s.w.conn;
   const int b = wc.star_begin[x], n = wc.valence(x);
   int k0 = -1;
@@ -767,28 +964,44 @@ bool transport(const Stages& s, int x, int p, const Uv& P, std::vector<std::pair
     return s.disk.corner[f][corner_of(wc, f, x)];
   };
   out.clear();
-  Uv value = P;
   int prev = chart(k0);
+  Uv value = fixed.at(prev);
   out.push_back({prev, value});
   for (int j = 1; j <= n; ++j) {
     const int k = (k0 + j) % n, d = chart(k);
     if (d == prev) continue;
-    // Crossing cut spoke k from chart `prev` to chart `d`: uv_d = s uv_prev + c exactly.
     const int a = s.arc_of_edge[wc.star_spoke[b + k]];
     if (a < 0) throw SolverError("vertex " + str(x) + ": a cut spoke without an arc");
-    const double sg = s.arcs[a].sign;
-    value = {s.z[d][0] + sg * (value[0] - s.z[prev][0]), s.z[d][1] + sg * (value[1] - s.z[prev][1])};
-    if (j == n) {
-      // Back across the slit p - x (x is the anchor): the chart before it holds P too, up to
-      // rounding; make it exact, so both sides of the closed slit agree bit for bit.
-      if (std::hypot(out.back().second[0] - P[0], out.back().second[1] - P[1]) > 1e-9 * s.uv_scale) return false;
-      out.back().second = P;
-      return true;
+    const int nb = wc.star_nbr[b + k];
+    Uv next;
+    if (nb < static_cast<int>(s.w.anchor.size()) && s.w.anchor[nb] == x) {
+      const Uv Q = tripod_uv(s, nb);
+      next = {2.0 * Q[0] - value[0], 2.0 * Q[1] - value[1]};
+    } else {
+      const double sg = s.arcs[a].sign;
+      next = {s.z[d][0] + sg * (value[0] - s.z[prev][0]), s.z[d][1] + sg * (value[1] - s.z[prev][1])};
     }
-    out.push_back({d, value});
+    const auto it = fixed.find(d);
+    if (it != fixed.end()) {
+      if (tol >= 0.0 && std::hypot(next[0] - it->second[0], next[1] - it->second[1]) > tol) return false;
+      next = it->second;
+    }
+    if (j == n) return true;  // back in the first copy (across the slit p - x: x is p's anchor)
+    out.push_back({d, next});
+    value = next;
     prev = d;
   }
   return true;
+}
+bool transport(const Stages& s, int x, int p, const Uv& P, std::vector<std::pair<int, Uv>>& out, double tol) {
+  const Connectivity& wc = s.w.conn;
+  std::map<int, Uv> fixed;
+  for (int k = wc.star_begin[x]; k < wc.star_begin[x + 1]; ++k)
+    if (wc.star_nbr[k] == p) {
+      const int f = wc.star_face[k];
+      fixed[s.disk.corner[f][corner_of(wc, f, x)]] = P;
+    }
+  return transport(s, x, p, fixed, out, tol);
 }
 
 // Determinant and K = s1 / s2 of the Jacobian of the 3D triangle (in its own plane) -> UV.
@@ -820,47 +1033,50 @@ struct AnchorValues {
   std::vector<char> has;
   std::vector<Uv> value;
 };
-AnchorValues anchor_values(const Stages& s, const std::vector<std::pair<int, int>>& face_anchor, int skip) {
+// face_anchor: per split input face zero, (face, anchor); the zeros with skip[i] set are left out.
+AnchorValues anchor_values(const Stages& s, const std::vector<std::pair<int, int>>& face_anchor, const std::vector<char>& skip) {
   AnchorValues r;
   r.has.assign(s.disk.n, 0);
   r.value.resize(s.disk.n);
   std::vector<std::pair<int, Uv>> vals;
   for (int i = 0; i < static_cast<int>(face_anchor.size()); ++i) {
-    if (i == skip) continue;
+    if (skip[i]) continue;
     const int p = s.w.tripod_of_face[face_anchor[i].first];
-    if (!transport(s, face_anchor[i].second, p, tripod_uv(s, p), vals))
-      throw SolverError("anchor " + str(face_anchor[i].second) + ": the seam transitions around it do not fix its zero");
+    transport(s, face_anchor[i].second, p, tripod_uv(s, p), vals, -1.0);
     for (const auto& [d, v] : vals) r.has[d] = 1, r.value[d] = v;
   }
   return r;
 }
 
-// What moving zero i (of split face f) onto its corner x does to the input faces around the
-// corners of f, the other zeros staying on their anchors: (faces that flip or degenerate,
-// largest K).  Smaller is better.
+// What moving the zeros `group` (indices into face_anchor; one zero, or coincident zeros merged
+// into one) onto the common corner x does to the input faces around the corners of their faces,
+// the other zeros staying on their anchors: (faces that flip or degenerate, largest K).
+// Smaller is better.
 std::pair<int, double> anchor_score(const TriMesh& mesh, const Connectivity& conn, const Stages& s,
-                                    const std::vector<std::pair<int, int>>& face_anchor, int i, int x) {
+                                    const std::vector<std::pair<int, int>>& face_anchor, const std::vector<int>& group,
+                                    int x) {
   const Working& w = s.w;
   const Connectivity& wc = w.conn;
-  const int f = face_anchor[i].first;
-  const int p = w.tripod_of_face[f];
-  const Uv P = tripod_uv(s, p);
-  const AnchorValues others = anchor_values(s, face_anchor, i);
+  std::vector<char> moving(face_anchor.size(), 0);
+  for (int i : group) moving[i] = 1;
+  const AnchorValues others = anchor_values(s, face_anchor, moving);
+  const int p0 = w.tripod_of_face[face_anchor[group[0]].first];
   std::vector<std::pair<int, Uv>> mine;
+  transport(s, x, p0, tripod_uv(s, p0), mine, -1.0);
   const auto worst_case = std::make_pair(std::numeric_limits<int>::max(), std::numeric_limits<double>::infinity());
-  if (!transport(s, x, p, P, mine)) return worst_case;
   std::map<int, int> zero_of_face;  // split input face -> its index in face_anchor
   for (int j = 0; j < static_cast<int>(face_anchor.size()); ++j) zero_of_face[face_anchor[j].first] = j;
   std::set<int> faces;
-  for (int y : conn.face_vertices[f])
-    for (int k = conn.star_begin[y]; k < conn.star_begin[y + 1]; ++k) faces.insert(conn.star_face[k]);
+  for (int i : group)
+    for (int y : conn.face_vertices[face_anchor[i].first])
+      for (int k = conn.star_begin[y]; k < conn.star_begin[y + 1]; ++k) faces.insert(conn.star_face[k]);
   int bad = 0;
   double worst = 1.0;
   for (int g : faces) {
     int own_anchor = -1, src = g, pg = -1;
     const auto it = zero_of_face.find(g);
     if (it != zero_of_face.end()) {
-      own_anchor = it->second == i ? x : face_anchor[it->second].second;
+      own_anchor = moving[it->second] ? x : face_anchor[it->second].second;
       pg = w.tripod_of_face[g];
       src = sub_face_opposite(wc, pg, own_anchor);
     }
@@ -888,6 +1104,71 @@ std::pair<int, double> anchor_score(const TriMesh& mesh, const Connectivity& con
     worst = std::max(worst, K);
   }
   return {bad, worst};
+}
+
+// The copies of x (disk vertices) in the sub-triangles of tripod vertex p that contain x.
+std::vector<int> copies_next_to(const Stages& s, int x, int p) {
+  const Connectivity& wc = s.w.conn;
+  std::vector<int> out;
+  for (int k = wc.star_begin[p]; k < wc.star_begin[p + 1]; ++k) {
+    const int f = wc.star_face[k], i = corner_of(wc, f, x);
+    if (i >= 0) out.push_back(s.disk.corner[f][i]);
+  }
+  return out;
+}
+
+// Zeros that are one point of the flat metric (Sec. "coincident zeros" of the header): pairs of
+// zeros whose supports share an input vertex x (a corner of a zero face, or the zero vertex
+// itself) and whose natural coordinates, carried around x into one chart, agree within tol.
+// Returns the clusters (union of such pairs) of two or more zeros, members ascending.
+std::vector<std::vector<int>> coincident_clusters(const Connectivity& conn, const Stages& s,
+                                                  const std::vector<ZeroPoint>& zeros, double tol) {
+  const int nz = static_cast<int>(zeros.size());
+  auto split = [&](int i) { return zeros[i].in_face && !zeros[i].snapped; };
+  auto support = [&](int i) {
+    return split(i) ? std::vector<int>(conn.face_vertices[zeros[i].face].begin(), conn.face_vertices[zeros[i].face].end())
+                    : std::vector<int>{zeros[i].vertex};
+  };
+  DisjointSets ds(nz);
+  bool any = false;
+  std::vector<std::pair<int, Uv>> vals;
+  for (int i = 0; i < nz; ++i) {
+    if (!split(i)) continue;  // every pair has a split face zero i (two zero vertices: not handled)
+    const int pi = s.w.tripod_of_face[zeros[i].face];
+    const Uv Pi = tripod_uv(s, pi);
+    const std::vector<int> si = support(i);
+    for (int j = 0; j < nz; ++j) {
+      if (j == i || (split(j) && j < i)) continue;
+      for (int x : support(j)) {
+        if (std::find(si.begin(), si.end(), x) == si.end()) continue;
+        // Zero j seen from one copy d of x: P_j next to tripod p_j, or the zero vertex itself.
+        int d = -1;
+        Uv Pj{};
+        if (split(j)) {
+          const int pj = s.w.tripod_of_face[zeros[j].face];
+          d = copies_next_to(s, x, pj).at(0);
+          Pj = tripod_uv(s, pj);
+        } else {
+          d = copies_next_to(s, x, pi).at(0);
+          Pj = s.z[d];
+        }
+        transport(s, x, pi, Pi, vals, -1.0);
+        for (const auto& [dv, val] : vals)
+          if (dv == d && std::hypot(val[0] - Pj[0], val[1] - Pj[1]) <= tol) {
+            ds.unite(i, j);
+            any = true;
+          }
+      }
+    }
+  }
+  std::vector<std::vector<int>> clusters;
+  if (!any) return clusters;
+  std::map<int, std::vector<int>> by_root;
+  for (int i = 0; i < nz; ++i) by_root[ds.find(i)].push_back(i);
+  for (auto& [root, members] : by_root)
+    if (members.size() > 1) clusters.push_back(std::move(members));
+  std::sort(clusters.begin(), clusters.end());
+  return clusters;
 }
 
 // Conformal relaxation around the anchors (output stage, on the input mesh).  Moving a zero onto
@@ -1090,7 +1371,6 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
                                         const std::vector<Singularity>& zeros, double tau,
                                         const NaturalCoordsOptions& opts) {
   // ---- validation -----------------------------------------------------------------------
-  if (opts.v_method == VMethod::Dual) throw InvalidInput("v method dual is not implemented yet");
   if (static_cast<int>(mesh.n_vertices()) != conn.n_vertices || static_cast<int>(mesh.n_faces()) != conn.n_faces ||
       static_cast<int>(mesh.n_edges()) != conn.n_edges)
     throw InvalidInput("natural_coordinates: the connectivity does not describe the mesh");
@@ -1104,6 +1384,11 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
     Fmax = std::max(Fmax, F[e]);
   }
   if (!(Fmax > 0.0)) throw InvalidInput("the foliation is zero on every edge");
+  std::vector<char> keep(conn.n_edges, 0);
+  for (int e : opts.uncut_edges) {
+    if (e < 0 || e >= conn.n_edges) throw InvalidInput("uncut edge " + str(e) + " is not an edge of the mesh");
+    keep[e] = 1;
+  }
   const Classification cls = classify(conn, F, tau);
   if (cls.invalid_faces > 0) throw InvalidInput("the foliation breaks a triangle inequality on " + str(cls.invalid_faces) + " faces");
   if (!cls.poles.empty())
@@ -1118,6 +1403,29 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
     if (given != found || given.size() != zeros.size())
       throw InvalidInput("the zeros given (" + str(static_cast<int>(zeros.size())) + ") are not the zeros of the foliation (" +
                          str(static_cast<int>(cls.zeros.size())) + " found with this tau)");
+  }
+
+  if (!(opts.coincidence_tolerance >= 0.0)) throw InvalidInput("natural_coordinates: coincidence_tolerance must be >= 0");
+  // Hodge-star weights for the dual v: the ones F is harmonic for.
+  std::vector<double> alpha;
+  if (opts.v_method == VMethod::Dual) {
+    if (!opts.dual_weights.empty()) {
+      if (static_cast<int>(opts.dual_weights.size()) != conn.n_edges)
+        throw InvalidInput("natural_coordinates: " + str(static_cast<int>(opts.dual_weights.size())) + " dual weights for " +
+                           str(conn.n_edges) + " edges");
+      for (int e = 0; e < conn.n_edges; ++e)
+        if (!(std::isfinite(opts.dual_weights[e]) && opts.dual_weights[e] > 0.0))
+          throw InvalidInput("dual weight of edge " + str(e) + " is not positive and finite");
+      alpha = opts.dual_weights;
+    } else {
+      // As `foliate` does by default (FoliateOptions::min_weight_ratio = 1e-3).
+      alpha = cotan_weights(mesh, conn);
+      double mean_abs = 0.0;
+      for (double a : alpha) mean_abs += std::abs(a);
+      mean_abs /= std::max(1, conn.n_edges);
+      for (double& a : alpha)
+        if (!(a > 0.0)) a = 1e-3 * mean_abs;
+    }
   }
 
   NaturalCoordsResult out;
@@ -1165,51 +1473,183 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
   }
   for (const auto& z : out.zeros)
     if (z.snapped) anchored[z.vertex] = 1;
-  for (auto& z : out.zeros) {
-    if (!z.in_face || z.snapped) continue;
+  const std::vector<char> zero_vertex = anchored;  // input vertices holding a (vertex or snapped) zero
+  auto split = [&](int i) { return out.zeros[i].in_face && !out.zeros[i].snapped; };
+  auto tripod_anchor = [&](ZeroPoint& z) {
     int best = -1;
     for (int k = 0; k < 3; ++k)
       if (!anchored[conn.face_vertices[z.face][k]] && (best < 0 || z.tripod[k] < z.tripod[best])) best = k;
     if (best < 0) throw SolverError("zero face " + str(z.face) + ": every corner already holds a zero");
     z.vertex = conn.face_vertices[z.face][best];
     anchored[z.vertex] = 1;
-  }
+  };
+  for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i)
+    if (split(i)) tripod_anchor(out.zeros[i]);
 
-  // ---- stages 1-4, then the anchors that distort their neighbourhood least ----------------
+  // ---- stages 1-4 (decisions on the exact lsq coordinates) ---------------------------------
   const double tol = opts.consistency_tolerance * Fmax;
-  Stages st = run_stages(mesh, conn, F, out.zeros, tau, tol, Fmax);
+  Stages st = run_stages(mesh, conn, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, {}, keep);
+
+  // ---- coincident zeros: one zero of the summed index at one input vertex -----------------
+  // Each group is placed at one input vertex: the face zeros of a group share their anchor.
+  struct Group {
+    std::vector<int> members;  // indices into out.zeros
+    std::vector<int> faces;    // the split face zeros among them (indices into out.zeros)
+    int fixed = -1;            // a zero vertex of the group: the group sits there
+    std::vector<int> candidates;  // input vertices it may sit at (when not fixed)
+  };
+  std::vector<Group> groups;
+  std::vector<int> group_of(out.zeros.size(), -1);
+  if (opts.merge_coincident_zeros) {
+    for (const auto& cl : coincident_clusters(conn, st, out.zeros, opts.coincidence_tolerance * st.uv_scale)) {
+      Group g;
+      g.members = cl;
+      std::vector<int> at_vertex;
+      for (int i : cl) (split(i) ? g.faces : at_vertex).push_back(i);
+      // The vertices common to every split face of the group.
+      std::vector<int> common(conn.face_vertices[out.zeros[g.faces[0]].face].begin(),
+                              conn.face_vertices[out.zeros[g.faces[0]].face].end());
+      for (int i : g.faces) {
+        const auto& fv = conn.face_vertices[out.zeros[i].face];
+        common.erase(std::remove_if(common.begin(), common.end(),
+                                    [&](int x) { return std::find(fv.begin(), fv.end(), x) == fv.end(); }),
+                     common.end());
+      }
+      std::string why;
+      if (at_vertex.size() > 1) {
+        why = "two of them are vertex zeros";
+      } else if (at_vertex.size() == 1) {
+        g.fixed = out.zeros[at_vertex[0]].vertex;
+        if (std::find(common.begin(), common.end(), g.fixed) == common.end()) why = "the zero vertex is not a corner of every zero face";
+      } else {
+        for (int x : common)
+          if (!zero_vertex[x]) g.candidates.push_back(x);
+        if (g.candidates.empty()) why = "their zero faces share no free vertex";
+      }
+      if (!why.empty()) {
+        std::string ids;
+        for (int i : cl) ids += (ids.empty() ? "" : ", ") + str(i);
+        out.warnings.push_back("zeros " + ids + " coincide in natural coordinates but are not merged (" + why +
+                               "): faces between them may collapse");
+        continue;
+      }
+      for (int i : cl) group_of[i] = static_cast<int>(groups.size());
+      groups.push_back(std::move(g));
+    }
+  }
+  // Every other split face zero is a group of its own.
+  for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i) {
+    if (!split(i) || group_of[i] >= 0) continue;
+    Group g;
+    g.members = {i};
+    g.faces = {i};
+    g.candidates.assign(conn.face_vertices[out.zeros[i].face].begin(), conn.face_vertices[out.zeros[i].face].end());
+    group_of[i] = static_cast<int>(groups.size());
+    groups.push_back(std::move(g));
+  }
+  // Merged groups first: the zero is one point, so the members' tripod vertices move to it --
+  // for two zero faces on an edge (a, b), the point of the edge where their prongs meet, x_a from
+  // a and x_b from b in transverse measure (the tangency point of the Gergonne cevians); for a
+  // zero vertex of the group, that vertex -- and the group sits at the vertex nearest to it in
+  // the flat metric (the smallest tripod values: the zero moves least).  Then the single zeros,
+  // again by the tripod rule around them.
+  std::vector<int> old_anchor(out.zeros.size(), -1);
+  for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i) old_anchor[i] = out.zeros[i].vertex;
+  anchored = zero_vertex;
+  auto place = [&](Group& g, int x) {
+    for (int i : g.faces) out.zeros[i].vertex = x;
+    anchored[x] = 1;
+  };
+  std::vector<std::array<int, 3>> collapsed;  // sub-triangles of zero area (see below)
+  for (Group& g : groups) {
+    if (g.members.size() < 2) continue;
+    int x = g.fixed;
+    if (x < 0) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int y : g.candidates) {
+        double sum = 0.0;
+        for (int i : g.faces) sum += out.zeros[i].tripod[corner_of(conn, out.zeros[i].face, y)];
+        if (sum < best) best = sum, x = y;
+      }
+    }
+    place(g, x);
+    // The shared edge of two merged zero faces, if that is what the group is.
+    int ea = -1, eb = -1;
+    if (g.fixed < 0 && g.faces.size() == 2) {
+      const auto& f0 = conn.face_vertices[out.zeros[g.faces[0]].face];
+      const auto& f1 = conn.face_vertices[out.zeros[g.faces[1]].face];
+      for (int k = 0; k < 3; ++k)
+        if (std::find(f1.begin(), f1.end(), f0[k]) != f1.end() && std::find(f1.begin(), f1.end(), f0[(k + 1) % 3]) != f1.end())
+          ea = f0[k], eb = f0[(k + 1) % 3];
+    }
+    Vec3 P = point(mesh, x);
+    double ta = 0.0;  // the merged point's share of b on the edge a - b
+    if (ea >= 0) {
+      const ZeroPoint& z0 = out.zeros[g.faces[0]];
+      const double xa = z0.tripod[corner_of(conn, z0.face, ea)], xb = z0.tripod[corner_of(conn, z0.face, eb)];
+      ta = xa / (xa + xb);
+      P = point(mesh, ea) * (1.0 - ta) + point(mesh, eb) * ta;
+    }
+    for (int i : g.faces) {
+      ZeroPoint& z = out.zeros[i];
+      z.position = {P[0], P[1], P[2]};
+      z.barycentric = {0.0, 0.0, 0.0};
+      const auto& fv = conn.face_vertices[z.face];
+      if (ea >= 0) {
+        z.barycentric[corner_of(conn, z.face, ea)] = 1.0 - ta;
+        z.barycentric[corner_of(conn, z.face, eb)] = ta;
+        collapsed.push_back({z.face, ea, eb});
+      } else {
+        z.barycentric[corner_of(conn, z.face, x)] = 1.0;
+        for (int y : fv)
+          if (y != x) collapsed.push_back({z.face, x, y});
+      }
+    }
+  }
+  for (Group& g : groups)
+    if (g.members.size() == 1) tripod_anchor(out.zeros[g.faces[0]]);
+
+  // ---- the places that distort their neighbourhood least ----------------------------------
   {
-    // Two sweeps of a greedy choice, each zero against the others' current anchors.
-    std::vector<int> which;
+    // Two sweeps of a greedy choice, each group against the others' current places.
+    std::vector<int> which;  // index in face_anchor -> index in out.zeros
+    std::vector<int> slot(out.zeros.size(), -1);
     std::vector<std::pair<int, int>> face_anchor;
     for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i)
-      if (out.zeros[i].in_face && !out.zeros[i].snapped) {
+      if (split(i)) {
+        slot[i] = static_cast<int>(which.size());
         which.push_back(i);
         face_anchor.push_back({out.zeros[i].face, out.zeros[i].vertex});
       }
-    bool changed = false;
     for (int sweep = 0; sweep < 2; ++sweep)
-      for (int i = 0; i < static_cast<int>(which.size()); ++i) {
-        ZeroPoint& zp = out.zeros[which[i]];
-        int best = zp.vertex;
-        auto best_score = anchor_score(mesh, conn, st, face_anchor, i, zp.vertex);
-        for (int x : conn.face_vertices[zp.face]) {
-          if (x == zp.vertex || anchored[x]) continue;
-          const auto score = anchor_score(mesh, conn, st, face_anchor, i, x);
+      for (Group& g : groups) {
+        if (g.members.size() > 1) continue;
+        std::vector<int> members;
+        for (int i : g.faces) members.push_back(slot[i]);
+        const int cur = out.zeros[g.faces[0]].vertex;
+        int best = cur;
+        auto best_score = anchor_score(mesh, conn, st, face_anchor, members, cur);
+        for (int x : g.candidates) {
+          if (x == cur || anchored[x]) continue;
+          const auto score = anchor_score(mesh, conn, st, face_anchor, members, x);
           if (score < best_score) best_score = score, best = x;
         }
-        if (best != zp.vertex) {
-          anchored[zp.vertex] = 0;
-          anchored[best] = 1;
-          zp.vertex = best;
-          face_anchor[i].second = best;
-          changed = true;
+        if (best != cur) {
+          anchored[cur] = 0;
+          place(g, best);
+          for (int m : members) face_anchor[m].second = best;
         }
       }
-    // The working mesh is the same; only the tripod edge on the cut changes, so u and v are
-    // the same functions in other charts.
-    if (changed) st = run_stages(mesh, conn, F, out.zeros, tau, tol, Fmax);
   }
+  bool changed = false;
+  for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i) changed = changed || out.zeros[i].vertex != old_anchor[i];
+  // The working mesh has the same connectivity and F; the tripod edges on the cut change (u is
+  // the same function in other charts), and merged tripod vertices moved to their one point.
+  // The sub-triangles between that point and the shared edge (or the merged zero vertex) are
+  // segments in the flat metric (a saddle connection of length 0): no v energy there.  The
+  // coincidences stay: the holonomy forces them.
+  if (changed || !collapsed.empty() || opts.v_method != VMethod::Lsq)
+    st = run_stages(mesh, conn, F, out.zeros, tau, tol, Fmax, opts.v_method, alpha, collapsed, keep);
   const Working& w = st.w;
   const Connectivity& wc = w.conn;
   const Disk& disk = st.disk;
@@ -1219,47 +1659,128 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
   out.working_faces = wc.n_faces;
   out.u_integration_residual = st.u_residual / Fmax;
   out.u_transition_error = st.u_transition / Fmax;
+  out.dual_closure_residual = st.dual_closure;
+  // The lsq map is exactly seamless: a zero's UV must come back to itself around its anchor.
+  const double check_tol = st.method == VMethod::Lsq ? 1e-9 * st.uv_scale : -1.0;
 
   // ---- output on the input mesh -------------------------------------------------------------
-  // Anchor corners take the zero's UV, carried chart to chart around the anchor.
+  // Each group's corners at its vertex x take the zero's UV, carried chart to chart around x.
+  // The copies of x next to a member's tripod vertex (both sides of its slit) hold that zero
+  // exactly; copies shared by several members are one value (bit-identical across the input
+  // edges between their faces).
   std::vector<char> has_anchor_value(disk.n, 0);
   std::vector<Uv> anchor_value(disk.n);
-  for (auto& zp : out.zeros) {
-    if (!zp.in_face || zp.snapped) {
-      const int f = wc.star_face[wc.star_begin[zp.vertex]];
-      zp.uv = z[disk.corner[f][corner_of(wc, f, zp.vertex)]];
-      continue;
+  std::vector<Uv> corner_value(out.zeros.size());  // split face zero: UV of its face's corner at x
+  for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i) {
+    ZeroPoint& zp = out.zeros[i];
+    if (split(i)) continue;
+    const int f = wc.star_face[wc.star_begin[zp.vertex]];
+    zp.uv = z[disk.corner[f][corner_of(wc, f, zp.vertex)]];
+  }
+  for (const Group& g : groups) {
+    const int x = out.zeros[g.faces[0]].vertex;
+    // Classes of copies of x joined by a member's slit (its two sides).  Each class is one
+    // value: the mean of the members' UVs next to it (and of the zero vertex's copies in it);
+    // they agree to rounding for lsq (checked), to the dual's seam error for the dual.
+    std::map<int, int> parent;
+    std::function<int(int)> find = [&](int d) { return parent[d] == d ? d : parent[d] = find(parent[d]); };
+    for (int k = wc.star_begin[x]; k < wc.star_begin[x + 1]; ++k) {
+      const int f = wc.star_face[k];
+      const int d = disk.corner[f][corner_of(wc, f, x)];
+      parent[d] = d;
     }
-    const int p = w.tripod_of_face[zp.face];
-    zp.uv = tripod_uv(st, p);
-    std::vector<std::pair<int, Uv>> values;
-    if (!transport(st, zp.vertex, p, zp.uv, values))
-      throw SolverError("anchor " + str(zp.vertex) + ": the seam transitions around it do not fix its zero");
-    for (const auto& [d, val] : values) {
+    for (int i : g.faces) {
+      const auto cs = copies_next_to(st, x, w.tripod_of_face[out.zeros[i].face]);
+      for (int d : cs) {
+        if (!parent.count(d)) throw SolverError("anchor " + str(x) + ": a copy next to its zero is not around it");
+        const int a = find(cs[0]), b = find(d);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+    }
+    std::map<int, std::vector<Uv>> samples;  // class root -> UVs of the zero seen from it
+    for (int i : g.faces) {
+      const int p = w.tripod_of_face[out.zeros[i].face];
+      samples[find(copies_next_to(st, x, p)[0])].push_back(tripod_uv(st, p));
+    }
+    if (g.fixed >= 0)
+      for (const auto& [d, root] : parent)
+        if (samples.count(find(d))) samples[find(d)].push_back(z[d]);
+    std::map<int, Uv> fixed;  // copy -> its class value
+    for (const auto& [root, uvs] : samples) {
+      Uv C{0.0, 0.0};
+      for (const Uv& q : uvs) C[0] += q[0] / uvs.size(), C[1] += q[1] / uvs.size();
+      for (const Uv& q : uvs)
+        if (check_tol >= 0.0 && std::hypot(q[0] - C[0], q[1] - C[1]) > check_tol)
+          throw SolverError("zeros merged at vertex " + str(x) + " do not coincide in natural coordinates");
+      for (const auto& [d, r] : parent)
+        if (find(d) == root) fixed[d] = C;
+    }
+    std::map<int, Uv> val = fixed;  // every copy of x -> UV of the group's zero seen from it
+    if (g.fixed >= 0) {
+      for (const auto& [d, r] : parent)
+        if (!val.count(d)) val[d] = z[d];
+    } else {
+      std::vector<std::pair<int, Uv>> values;
+      if (!transport(st, x, w.tripod_of_face[out.zeros[g.faces[0]].face], fixed, values, check_tol))
+        throw SolverError("anchor " + str(x) + ": the seam transitions around it do not fix its zero");
+      for (const auto& [d, v] : values) val[d] = v;
+    }
+    for (int i : g.faces) {
+      const Uv C = fixed.at(copies_next_to(st, x, w.tripod_of_face[out.zeros[i].face])[0]);
+      corner_value[i] = C;
+      out.zeros[i].uv = C;
+    }
+    for (const auto& [d, v] : val) {
       has_anchor_value[d] = 1;
-      anchor_value[d] = val;
+      anchor_value[d] = v;
     }
   }
 
   out.corner_uv.resize(conn.n_faces);
+  std::vector<int> zero_of_split_face(conn.n_faces, -1);
+  for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i)
+    if (split(i)) zero_of_split_face[out.zeros[i].face] = i;
   for (int f = 0; f < conn.n_faces; ++f) {
     const int p = w.tripod_of_face[f];
     const int anchor = p >= 0 ? w.anchor[p] : -1, sub = source_face(w, f);
     for (int i = 0; i < 3; ++i) {
       const int x = conn.face_vertices[f][i];
       if (x == anchor) {
-        out.corner_uv[f][i] = tripod_uv(st, p);
+        out.corner_uv[f][i] = corner_value[zero_of_split_face[f]];
         continue;
       }
       const int ci = corner_of(wc, sub, x);
       if (ci < 0) throw SolverError("output: input face " + str(f) + " has no working corner at vertex " + str(x));
       const int d = disk.corner[sub][ci];
       out.corner_uv[f][i] = has_anchor_value[d] ? anchor_value[d] : z[d];
-      if (has_anchor_value[d])
-        out.anchor_shift_max = std::max(out.anchor_shift_max, std::hypot(anchor_value[d][0] - z[d][0], anchor_value[d][1] - z[d][1]));
     }
   }
+  for (int d = 0; d < disk.n; ++d)
+    if (has_anchor_value[d])
+      out.anchor_shift_max = std::max(out.anchor_shift_max, std::hypot(anchor_value[d][0] - z[d][0], anchor_value[d][1] - z[d][1]));
   out.anchor_shift_max /= st.uv_scale;
+
+  // The zeros of the output map: one per group (members' indices summed), one per other zero.
+  {
+    std::vector<char> listed(out.zeros.size(), 0);
+    for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i) {
+      if (listed[i]) continue;
+      OutputZero oz;
+      oz.members = group_of[i] >= 0 ? groups[group_of[i]].members : std::vector<int>{i};
+      oz.vertex = out.zeros[i].vertex;
+      oz.index = 0;
+      for (int m : oz.members) {
+        oz.index += out.zeros[m].index;
+        listed[m] = 1;
+        out.zeros[m].output_zero = static_cast<int>(out.output_zeros.size());
+      }
+      // A zero vertex of the group carries the UV (its own); else the first face zero's.
+      oz.uv = out.zeros[oz.members[0]].uv;
+      for (int m : oz.members)
+        if (!split(m)) oz.uv = out.zeros[m].uv;
+      out.output_zeros.push_back(std::move(oz));
+    }
+  }
 
   // Seam: working cut edges that are input edges (the tripod edges p - m drop out).
   out.seam_arc_of_edge.assign(conn.n_edges, -1);

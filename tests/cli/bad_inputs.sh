@@ -66,7 +66,8 @@ sed 's/^{"loops":\[\(.*\)\]}$/{"loops":[\1,\1]}/' "$tmp/torus_loop.json" >"$tmp/
 expect gap "not joined by a mesh edge" -- "$hqd" foliate "$tmp/torus.obj" --loops "$tmp/gap.json"
 expect genus1_two_loops "exactly 1 loop" -- "$hqd" foliate "$tmp/torus.obj" --loops "$tmp/torus_two.json"
 expect param_no_out "param needs --out" -- "$hqd" param "$tmp/torus.obj" --loops "$tmp/torus_loop.json"
-expect param_dual "not implemented" -- "$hqd" param "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --v-method dual --out "$tmp/x.obj" --quiet
+expect param_bad_solver "fast or whitehead" -- "$hqd" param "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --solver best --out "$tmp/x.obj"
+expect param_bad_triangulation "intrinsic or clamp" -- "$hqd" foliate "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --triangulation flat
 expect param_bad_v "lsq or dual" -- "$hqd" param "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --v-method best --out "$tmp/x.obj"
 expect genus0 "genus 0" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json"
 expect open "open" -- "$hqd" foliate "$tmp/open.obj" --loops "$tmp/tri.json"

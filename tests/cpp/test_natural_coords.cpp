@@ -4,17 +4,25 @@
 // (phi, psi) up to scale -- same per-face distortion, same modulus; on every surface the seam
 // must be exactly seamless (identical UVs across uncut edges, uv' = s uv + c with s = +-1
 // across the seam, checked here independently of the library's own metric), the cut a disk
-// through every zero, and the zeros 4g - 4 counted with multiplicity.
+// through every zero, and the zeros 4g - 4 counted with multiplicity; a merged double zero is a
+// 4 pi cone of the map.  The dual v (the paper's Algorithm 3) is held to the same topology, to
+// the analytic map on the torus, and to measured loose bounds elsewhere (it is not seamless).
+//
+// Foliations are cached per binary (the diffusion takes 5-60 s on the shared meshes), so the
+// lsq and dual tests of one configuration share one foliation.
 #include "support.h"
 
 #include "hqd/generate.h"
+#include "hqd/loop_search.h"
 #include "hqd/natural_coords.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <iostream>
 #include <map>
+#include <memory>
 
 using namespace hqd;
 
@@ -88,8 +96,34 @@ SeamCheck check_seamless(const Connectivity& c, const NaturalCoordsResult& r) {
   return s;
 }
 
-// The structural claims every result must meet.
-void expect_structure(const TriMesh& mesh, const Connectivity& c, const NaturalCoordsResult& r) {
+// Sum of the signed UV angles at vertex v over its faces: (2 - index) pi at a zero of the map
+// (a cone point of |du + i dv|), 2 pi elsewhere, whatever the charts (they differ by rotations
+// of 0 or 180 degrees, which keep angles).
+double uv_angle_sum(const Connectivity& c, const NaturalCoordsResult& r, int v) {
+  double sum = 0.0;
+  for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+    const int f = c.star_face[k], i = corner_of(c, f, v);
+    const auto& q = r.corner_uv[f];
+    const double ax = q[(i + 1) % 3][0] - q[i][0], ay = q[(i + 1) % 3][1] - q[i][1];
+    const double bx = q[(i + 2) % 3][0] - q[i][0], by = q[(i + 2) % 3][1] - q[i][1];
+    sum += std::atan2(ax * by - ay * bx, ax * bx + ay * by);
+  }
+  return sum;
+}
+
+// Faces around v with a negative UV orientation (after the library's orientation vote).
+int flipped_around(const Connectivity& c, const NaturalCoordsResult& r, int v) {
+  int n = 0;
+  for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+    const auto& q = r.corner_uv[c.star_face[k]];
+    n += (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[1][1] - q[0][1]) * (q[2][0] - q[0][0]) < 0.0;
+  }
+  return n;
+}
+
+// Topology and consistency every result must meet, lsq or dual: the seam cuts a disk through
+// every zero, UVs agree bit for bit across uncut edges, no NaN, every zero in one output zero.
+void expect_topology(const TriMesh& mesh, const Connectivity& c, const NaturalCoordsResult& r) {
   ASSERT_EQ(static_cast<int>(r.corner_uv.size()), c.n_faces);
   ASSERT_EQ(static_cast<int>(r.seam_arc_of_edge.size()), c.n_edges);
   // The cut is a disk: connected, Euler characteristic 1 (the library's and an independent count).
@@ -114,14 +148,30 @@ void expect_structure(const TriMesh& mesh, const Connectivity& c, const NaturalC
   const SeamCheck s = check_seamless(c, r);
   EXPECT_EQ(s.non_finite, 0);
   EXPECT_EQ(s.non_seam_mismatches, 0) << "UVs differ across uncut edges";
-  EXPECT_LT(s.transition_error, 1e-8);
-  // The length ratio is relative to the edge's own UV length: with transitions exact to ~1e-12
-  // of the UV box (F's closedness residual) and edges 1e-4 of the box near zeros, it sits at
-  // ~1e-9 (measured 3e-9 on procedural-g3-12 cfg0), hence the looser bound.
-  EXPECT_LT(s.length_ratio - 1.0, 1e-6);
-  EXPECT_LT(r.metrics.seam_transition_error_max, 1e-8);
-  EXPECT_LT(r.metrics.seam_length_ratio_max - 1.0, 1e-6);
+  // The library's transition error is the same quantity as the independent one.
+  EXPECT_NEAR(r.metrics.seam_transition_error_max, s.transition_error, 1e-12 + 1e-9 * s.transition_error);
   EXPECT_EQ(r.metrics.seam_edges, static_cast<int>(r.seam_edges.size()));
+
+  // Output zeros: a partition of the zeros, each at its members' vertex, indices summed.
+  int index_sum = 0, out_sum = 0;
+  std::vector<int> seen(r.zeros.size(), 0);
+  for (const ZeroPoint& z : r.zeros) index_sum += z.index;
+  for (int o = 0; o < static_cast<int>(r.output_zeros.size()); ++o) {
+    const OutputZero& oz = r.output_zeros[o];
+    out_sum += oz.index;
+    int members_sum = 0;
+    for (int m : oz.members) {
+      ASSERT_GE(m, 0);
+      ASSERT_LT(m, static_cast<int>(r.zeros.size()));
+      ++seen[m];
+      members_sum += r.zeros[m].index;
+      EXPECT_EQ(r.zeros[m].vertex, oz.vertex);
+      EXPECT_EQ(r.zeros[m].output_zero, o);
+    }
+    EXPECT_EQ(members_sum, oz.index);
+  }
+  EXPECT_EQ(out_sum, index_sum);
+  for (int k : seen) EXPECT_EQ(k, 1);
 
   // Every zero sits on the seam; face zeros at their Gergonne point, their anchor a corner that
   // carries the zero's UV.
@@ -136,12 +186,59 @@ void expect_structure(const TriMesh& mesh, const Connectivity& c, const NaturalC
     OpenMesh::Vec3d p(0, 0, 0);
     for (int k = 0; k < 3; ++k) p += mesh.point(OpenMesh::VertexHandle(c.face_vertices[z.face][k])) * z.barycentric[k];
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[k], z.position[k], 1e-12);
-    if (z.snapped) continue;
+    if (z.snapped || r.output_zeros[z.output_zero].members.size() > 1) continue;  // merged: at one point
     const double s_inv = 1.0 / z.tripod[0] + 1.0 / z.tripod[1] + 1.0 / z.tripod[2];
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(z.barycentric[k], (1.0 / z.tripod[k]) / s_inv, 1e-12);
     EXPECT_EQ(r.corner_uv[z.face][i][0], z.uv[0]);
     EXPECT_EQ(r.corner_uv[z.face][i][1], z.uv[1]);
   }
+}
+
+// Exactly seamless (lsq): uv' = s uv + c across every seam edge, to F's closedness residual.
+void expect_seamless(const Connectivity& c, const NaturalCoordsResult& r) {
+  const SeamCheck s = check_seamless(c, r);
+  EXPECT_LT(s.transition_error, 1e-8);
+  // The length ratio is relative to the edge's own UV length: with transitions exact to ~1e-12
+  // of the UV box (F's closedness residual) and edges 1e-4 of the box near zeros, it sits at
+  // ~1e-9 (measured 3e-9 on procedural-g3-12 cfg0), hence the looser bound.
+  EXPECT_LT(s.length_ratio - 1.0, 1e-6);
+  EXPECT_LT(r.metrics.seam_transition_error_max, 1e-8);
+  EXPECT_LT(r.metrics.seam_length_ratio_max - 1.0, 1e-6);
+}
+
+// The structural claims every lsq result must meet.
+void expect_structure(const TriMesh& mesh, const Connectivity& c, const NaturalCoordsResult& r) {
+  expect_topology(mesh, c, r);
+  expect_seamless(c, r);
+}
+
+// ---- cached foliations -------------------------------------------------------------------
+
+// The paper's diffusion (single-vertex Whitehead moves), the solver every number below was
+// measured with; the default solver may change under these tests.
+FoliateOptions whitehead() {
+  FoliateOptions o;
+  o.diffusion.solver = DiffusionSolver::Whitehead;
+  return o;
+}
+
+struct Foliated {
+  LoadedMesh loaded;
+  FoliateResult f;
+};
+
+// The foliation stored under `key`, computed by `make` the first time.
+const Foliated& cached(const std::string& key, const std::function<Foliated()>& make) {
+  static std::map<std::string, std::unique_ptr<Foliated>> cache;
+  auto& slot = cache[key];
+  if (!slot) slot = std::make_unique<Foliated>(make());
+  return *slot;
+}
+
+NaturalCoordsResult run(const Foliated& x, VMethod method, NaturalCoordsOptions o = {}) {
+  o.v_method = method;
+  o.dual_weights = x.f.alpha;
+  return natural_coordinates(x.loaded.mesh, x.f.conn, x.f.diffusion.values, x.f.singularities.zeros, x.f.tau, o);
 }
 
 // ---- the torus of revolution: the analytic conformal map -----------------------------------
@@ -177,13 +274,31 @@ CornerUv analytic_torus_uv(const Connectivity& c, int nu, int nv) {
 
 }  // namespace
 
+constexpr int kNu = 64, kNv = 32;
+
+const Foliated& torus_foliation() {
+  return cached("torus 64x32", [] {
+    Foliated x{test::load_tri_mesh(make_torus(kNu, kNv, kR, kr)), {}};
+    FoliateOptions o = whitehead();
+    o.diffusion.tolerance = 1e-12;
+    x.f = foliate(x.loaded.mesh, x.loaded.report, {test::torus_meridian(kNu, kNv, 0, 1.0)}, o);
+    return x;
+  });
+}
+
+// The v-period of a torus map: the largest |c_v| of a seam arc whose u offset is 0.
+double torus_v_period(const NaturalCoordsResult& r) {
+  double v_period = 0.0;
+  for (const SeamArc& a : r.seam_arcs)
+    if (std::abs(a.offset[0]) < 1e-6) v_period = std::max(v_period, std::abs(a.offset[1]));
+  return v_period;
+}
+
 TEST(NaturalCoords, TorusIsTheAnalyticConformalMap) {
-  const int nu = 64, nv = 32;
-  const TriMesh mesh = make_torus(nu, nv, kR, kr);
-  const auto loaded = test::load_tri_mesh(mesh);
-  FoliateOptions o;
-  o.diffusion.tolerance = 1e-12;
-  const auto f = foliate(loaded.mesh, loaded.report, {test::torus_meridian(nu, nv, 0, 1.0)}, o);
+  const int nu = kNu, nv = kNv;
+  const Foliated& x = torus_foliation();
+  const auto& loaded = x.loaded;
+  const auto& f = x.f;
   ASSERT_TRUE(f.diffusion.converged);
   ASSERT_TRUE(f.singularities.zeros.empty());
   const auto r = natural_coordinates(loaded.mesh, f.conn, f.diffusion.values, f.singularities.zeros, f.tau);
@@ -219,6 +334,146 @@ TEST(NaturalCoords, TorusIsTheAnalyticConformalMap) {
   std::cout << "  torus 64x32: qc mean/p95/max " << r.metrics.qc_mean << " " << r.metrics.qc_p95 << " "
             << r.metrics.qc_max << " (analytic map: " << exact.qc_mean << " " << exact.qc_p95 << " " << exact.qc_max
             << "), v-period " << v_period << ", seams " << r.metrics.seam_edges << "\n";
+}
+
+// The paper's v (Algorithm 3) on the same foliation: u is the same, v the Hodge dual integrated
+// and averaged (Eq. 2).  Without zeros the dual 1-form is closed to the diffusion's residual, so
+// the map is seamless to that level and close to the analytic one (Eq. 2 averages vt at the
+// faces' dual points, an O(h) smoothing).  Measured (64 x 32): see the printout and the bounds.
+TEST(NaturalCoords, TorusDualVIsNearlyTheAnalyticMap) {
+  const Foliated& x = torus_foliation();
+  ASSERT_TRUE(x.f.diffusion.converged);
+  const auto r = run(x, VMethod::Dual);
+  const auto lsq = run(x, VMethod::Lsq);
+  expect_topology(x.loaded.mesh, x.f.conn, r);
+  EXPECT_EQ(r.metrics.flipped_faces, 0);
+  // Measured: closure 1.1e-9 (F to 1e-12), transition 1.8e-10 of the UV diagonal.
+  EXPECT_LT(r.dual_closure_residual, 1e-7);
+  EXPECT_LT(r.metrics.seam_transition_error_max, 1e-8);
+  for (const SeamArc& a : r.seam_arcs) EXPECT_EQ(a.sign, 1);
+  // u is the lsq map's u, corner for corner.
+  double du = 0.0;
+  for (int f = 0; f < x.f.conn.n_faces; ++f)
+    for (int i = 0; i < 3; ++i) du = std::max(du, std::abs(r.corner_uv[f][i][0] - lsq.corner_uv[f][i][0]));
+  EXPECT_EQ(du, 0.0);
+  const UvMetrics exact = uv_metrics(x.loaded.mesh, x.f.conn, analytic_torus_uv(x.f.conn, kNu, kNv), {});
+  // Measured: qc mean / p95 / max 1.0419 / 1.0674 / 1.0683 against the analytic 1.0414 / 1.0663
+  // / 1.0664 (the lsq map: 1.0413 / 1.0667 / 1.0674).
+  EXPECT_NEAR(r.metrics.qc_mean, exact.qc_mean, 2e-3);
+  EXPECT_NEAR(r.metrics.qc_max, exact.qc_max, 6e-3);
+  // Its v-period is the flux of the Hodge dual across a meridian, the cotangent discretization
+  // of the modulus: measured 0.43634 against the smooth 0.436436 (lsq: 0.435261).
+  const double v_period = torus_v_period(r), v_lsq = torus_v_period(lsq);
+  EXPECT_NEAR(v_period, kr / std::sqrt(kR * kR - kr * kr), 1e-3 * v_period);
+  std::cout << "  torus 64x32, dual v: qc mean/p95/max " << r.metrics.qc_mean << " " << r.metrics.qc_p95 << " "
+            << r.metrics.qc_max << " (analytic map: " << exact.qc_mean << " " << exact.qc_p95 << " " << exact.qc_max
+            << "), v-period " << v_period << " (lsq " << v_lsq << "), transition " << r.metrics.seam_transition_error_max
+            << ", closure " << r.dual_closure_residual << "\n";
+}
+
+// ---- coincident zeros ---------------------------------------------------------------------
+//
+// On the procedural genus-2 surface at resolution 16 with the automatic handle loops, two face
+// zeros (adjacent zero faces with equal tripod values on their shared edge) are the same zero
+// of the quadratic differential: a double zero split in two by the discretization.  The seam
+// holonomy forces their natural coordinates to coincide (to ~1e-16), and placing each on its own
+// anchor collapsed the faces between the anchors (qc_max 3e13, or an exactly degenerate face).
+// Merged, they are one zero of index -2 at one vertex: a 4 pi cone of the map.
+
+const Foliated& g2_demo_foliation() {
+  return cached("procedural g2 r16 handles", [] {
+    Foliated x{test::load_tri_mesh(generate_surface({2, 16})), {}};
+    const auto loops = automatic_loops(x.loaded.mesh, build_connectivity(x.loaded.mesh), 2);
+    x.f = foliate(x.loaded.mesh, x.loaded.report, loops, whitehead());
+    return x;
+  });
+}
+
+TEST(NaturalCoords, CoincidentZerosMergeIntoOneDoubleZero) {
+  const Foliated& x = g2_demo_foliation();
+  const auto& c = x.f.conn;
+  ASSERT_TRUE(x.f.diffusion.converged);
+  ASSERT_TRUE(x.f.singularities.poles.empty());
+  const auto r = run(x, VMethod::Lsq);
+  expect_structure(x.loaded.mesh, c, r);
+
+  // The case this test is about: two simple face zeros merged at one vertex.
+  int merged = -1;
+  for (int o = 0; o < static_cast<int>(r.output_zeros.size()); ++o)
+    if (r.output_zeros[o].members.size() > 1) merged = o;
+  ASSERT_GE(merged, 0) << "no coincident zeros on this surface any more: the test no longer tests the merge";
+  const OutputZero& oz = r.output_zeros[merged];
+  ASSERT_EQ(oz.members.size(), 2u);
+  EXPECT_EQ(oz.index, -2);
+  for (int m : oz.members) {
+    EXPECT_TRUE(r.zeros[m].in_face);
+    EXPECT_EQ(r.zeros[m].index, -1);
+    EXPECT_GE(corner_of(c, r.zeros[m].face, oz.vertex), 0) << "the merged vertex is a corner of both zero faces";
+  }
+  EXPECT_TRUE(r.warnings.empty());
+  // 4 - 4g, counted on the zeros and on the map's zeros.
+  int index = 0, out_index = 0;
+  for (const ZeroPoint& z : r.zeros) index += z.index;
+  for (const OutputZero& z : r.output_zeros) out_index += z.index;
+  EXPECT_EQ(index, 4 - 4 * 2);
+  EXPECT_EQ(out_index, 4 - 4 * 2);
+  // One point: both at the point of their shared edge (a, b) where their prongs meet, x_a from a.
+  const ZeroPoint& z0 = r.zeros[oz.members[0]];
+  const ZeroPoint& z1 = r.zeros[oz.members[1]];
+  std::vector<int> shared;
+  for (int v : c.face_vertices[z0.face])
+    if (corner_of(c, z1.face, v) >= 0) shared.push_back(v);
+  ASSERT_EQ(shared.size(), 2u) << "the two zero faces share an edge";
+  const int a = shared[0], b = shared[1];
+  const double xa = z0.tripod[corner_of(c, z0.face, a)], xb = z0.tripod[corner_of(c, z0.face, b)];
+  EXPECT_NEAR(z1.tripod[corner_of(c, z1.face, a)], xa, 1e-12) << "their prongs meet at one point of the edge";
+  EXPECT_NEAR(z1.tripod[corner_of(c, z1.face, b)], xb, 1e-12);
+  const auto Pa = x.loaded.mesh.point(OpenMesh::VertexHandle(a)), Pb = x.loaded.mesh.point(OpenMesh::VertexHandle(b));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(z0.position[k], z1.position[k]);
+    EXPECT_NEAR(z0.position[k], Pa[k] + xa / (xa + xb) * (Pb[k] - Pa[k]), 1e-12);
+  }
+  // The merged vertex is the end of that edge nearer to the zero (in the flat metric).
+  EXPECT_EQ(oz.vertex, xa < xb ? a : b);
+  // Cone angles: (2 - index) pi at every zero of the map whose faces are all positive.
+  int cones_checked = 0;
+  for (const OutputZero& z : r.output_zeros)
+    if (flipped_around(c, r, z.vertex) == 0) {
+      EXPECT_NEAR(uv_angle_sum(c, r, z.vertex), (2 - z.index) * M_PI, 1e-6) << "zero at vertex " << z.vertex;
+      ++cones_checked;
+    }
+  EXPECT_GE(cones_checked, 1);
+
+  const auto& m = r.metrics;
+  EXPECT_LT(m.qc_max, 50.0);
+  EXPECT_LE(m.flipped_faces, 0.001 * c.n_faces);
+  EXPECT_LT(m.seam_transition_error_max, 1e-8);
+
+  // Without the merge the same foliation collapses the faces between the two anchors.
+  NaturalCoordsOptions no_merge;
+  no_merge.merge_coincident_zeros = false;
+  double qc_unmerged = std::numeric_limits<double>::infinity();
+  try {
+    qc_unmerged = run(x, VMethod::Lsq, no_merge).metrics.qc_max;
+  } catch (const SolverError&) {
+    // an exactly degenerate UV face
+  }
+  EXPECT_GT(qc_unmerged, 1e3);
+
+  // The dual v on the same foliation and merge: no NaN, same topology.
+  const auto d = run(x, VMethod::Dual);
+  expect_topology(x.loaded.mesh, c, d);
+  // Measured: qc mean / p95 / max 1.0777 / 1.1963 / 5.38, 1 flip, transition 1.9e-4 (the
+  // merged zeros' two dual points are alpha F apart on the shared edge).
+  EXPECT_LT(d.metrics.qc_max, 50.0);
+  EXPECT_LE(d.metrics.flipped_faces, 0.001 * c.n_faces);
+  EXPECT_LT(d.metrics.seam_transition_error_max, 2e-3);
+  std::cout << "  procedural g2 r16, handles (" << c.n_faces << " faces, " << r.zeros.size() << " zeros -> "
+            << r.output_zeros.size() << " output zeros): lsq qc mean/p95/max " << m.qc_mean << " " << m.qc_p95 << " "
+            << m.qc_max << ", flips " << m.flipped_faces << ", angle at the merged zero " << uv_angle_sum(c, r, oz.vertex) / M_PI
+            << " pi with " << flipped_around(c, r, oz.vertex) << " flipped (unmerged qc_max " << qc_unmerged << "); dual "
+            << d.metrics.qc_mean << " " << d.metrics.qc_p95 << " " << d.metrics.qc_max << ", flips "
+            << d.metrics.flipped_faces << ", transition " << d.metrics.seam_transition_error_max << "\n";
 }
 
 // F = |Delta i| / nu on the torus grid: every meridian edge has value 0, so the integration
@@ -280,7 +535,16 @@ TEST(NaturalCoords, RefusesBadInput) {
   const auto& F = f.diffusion.values;
   NaturalCoordsOptions dual;
   dual.v_method = VMethod::Dual;
+  dual.dual_weights.assign(f.conn.n_edges - 1, 1.0);  // one weight short
   EXPECT_THROW(natural_coordinates(loaded.mesh, f.conn, F, {}, f.tau, dual), InvalidInput);
+  dual.dual_weights = f.alpha;
+  dual.dual_weights[7] = 0.0;  // the Hodge star needs positive weights
+  EXPECT_THROW(natural_coordinates(loaded.mesh, f.conn, F, {}, f.tau, dual), InvalidInput);
+  dual.dual_weights[7] = std::nan("");
+  EXPECT_THROW(natural_coordinates(loaded.mesh, f.conn, F, {}, f.tau, dual), InvalidInput);
+  NaturalCoordsOptions bad_tol;
+  bad_tol.coincidence_tolerance = -1.0;
+  EXPECT_THROW(natural_coordinates(loaded.mesh, f.conn, F, {}, f.tau, bad_tol), InvalidInput);
   EXPECT_THROW(natural_coordinates(loaded.mesh, f.conn, std::vector<double>(F.begin(), F.end() - 1), {}, f.tau), InvalidInput);
   auto negative = F;
   negative[3] = -1.0;
@@ -293,6 +557,8 @@ TEST(NaturalCoords, RefusesBadInput) {
   // The initial foliation: every vertex is a pole.
   EXPECT_THROW(natural_coordinates(loaded.mesh, f.conn, f.initial, {}, f.tau), InvalidInput);
   EXPECT_NO_THROW(natural_coordinates(loaded.mesh, f.conn, F, {}, f.tau));
+  dual.dual_weights.clear();  // the default weights: cotangent weights, clamped as foliate does
+  EXPECT_NO_THROW(natural_coordinates(loaded.mesh, f.conn, F, {}, f.tau, dual));
 }
 
 // ---- higher genus ------------------------------------------------------------------------
@@ -307,6 +573,8 @@ struct Case {
   double max_qc_p95;       // ... and 1.2; where a case cannot reach them the measured value
   double max_flip_percent; // (plus headroom) is asserted instead, with the reason below
   const char* note;
+  double dual_max_qc_mean;    // the dual v (DualVHasSaneMetrics): measured plus headroom
+  double dual_max_transition; // its seam transition error / UV diagonal, measured plus headroom
 };
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name << " cfg" << c.configuration; }
 
@@ -334,18 +602,30 @@ const char* const kCoarse = "coarse mesh: measured far-field K ~ 1.1-1.2, O(h)";
 
 class GenusCases : public ::testing::TestWithParam<Case> {};
 
+// The foliation of a case (cached), or nullptr if its mesh is absent.
+const Foliated* case_foliation(const Case& cs) {
+  if (!load_case(cs.name)) return nullptr;
+  const std::string key = std::string(cs.name) + " cfg" + std::to_string(cs.configuration) + " tol " + std::to_string(cs.tolerance);
+  return &cached(key, [&] {
+    Foliated x{*load_case(cs.name), {}};
+    const auto configs = test::loop_configurations(x.loaded.mesh, build_connectivity(x.loaded.mesh), x.loaded.report.genus, 3, 2024);
+    if (static_cast<int>(configs.size()) <= cs.configuration) return x;  // x.f stays empty: asserted below
+    FoliateOptions o = whitehead();
+    o.diffusion.tolerance = cs.tolerance;
+    x.f = foliate(x.loaded.mesh, x.loaded.report, configs[cs.configuration], o);
+    return x;
+  });
+}
+
 TEST_P(GenusCases, SeamlessDiskThroughAllZeros) {
   const Case& cs = GetParam();
-  const auto loaded = load_case(cs.name);
-  if (!loaded) GTEST_SKIP() << cs.name << " not present (../shared/meshes)";
-  const auto& mesh = loaded->mesh;
-  const int g = loaded->report.genus;
-  const auto configs = test::loop_configurations(mesh, build_connectivity(mesh), g, 3, 2024);
-  ASSERT_GT(static_cast<int>(configs.size()), cs.configuration);
-  const auto& loops = configs[cs.configuration];
-  FoliateOptions o;
-  o.diffusion.tolerance = cs.tolerance;
-  const auto f = foliate(mesh, loaded->report, loops, o);
+  const Foliated* x = case_foliation(cs);
+  if (!x) GTEST_SKIP() << cs.name << " not present (../shared/meshes)";
+  ASSERT_EQ(x->f.conn.n_edges, static_cast<int>(x->loaded.mesh.n_edges())) << "configuration " << cs.configuration << " missing";
+  const auto& mesh = x->loaded.mesh;
+  const auto& f = x->f;
+  const int g = x->loaded.report.genus;
+  const auto& loops = f.loops;
   ASSERT_TRUE(f.diffusion.converged) << "max step " << f.diffusion.max_gradient;
   ASSERT_TRUE(f.singularities.poles.empty());
 
@@ -353,6 +633,9 @@ TEST_P(GenusCases, SeamlessDiskThroughAllZeros) {
   const auto r = natural_coordinates(mesh, f.conn, f.diffusion.values, f.singularities.zeros, f.tau);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   expect_structure(mesh, f.conn, r);
+  for (const OutputZero& z : r.output_zeros)
+    if (flipped_around(f.conn, r, z.vertex) == 0)
+      EXPECT_NEAR(uv_angle_sum(f.conn, r, z.vertex), (2 - z.index) * M_PI, 1e-6) << "zero at vertex " << z.vertex;
 
   // 4g - 4 zeros counted with multiplicity, all of them reported.
   int multiplicity = 0, face_zeros = 0;
@@ -372,29 +655,57 @@ TEST_P(GenusCases, SeamlessDiskThroughAllZeros) {
   EXPECT_LT(r.u_integration_residual, 1e-8);
   EXPECT_LT(r.u_transition_error, 1e-8);
   std::cout << "  " << cs.name << " cfg" << cs.configuration << " (" << loops.size() << " loops, " << f.conn.n_faces
-            << " faces, " << r.zeros.size() << " zeros, " << face_zeros << " in faces): qc mean/p95/max " << m.qc_mean << " "
+            << " faces, " << r.zeros.size() << " zeros, " << face_zeros << " in faces, " << r.output_zeros.size()
+            << " output zeros): qc mean/p95/max " << m.qc_mean << " "
             << m.qc_p95 << " " << m.qc_max << ", flips " << m.flipped_faces << ", seams " << m.seam_edges << " in "
             << r.seam_arcs.size() << " arcs, ratio-1 " << m.seam_length_ratio_max - 1.0 << ", transition "
             << m.seam_transition_error_max << ", area distortion " << m.area_distortion << "; foliation "
             << f.seconds_total << " s, natural coordinates " << seconds << " s\n";
 }
 
+// The paper's v (Algorithm 3) on the same foliations: the same topology (disk cut through
+// every zero, identical UVs across uncut edges, no NaN), and measured loose bounds -- it is not
+// seamless (the dual 1-form is closed only to the diffusion's tolerance, and Eq. 2 at a zero
+// is not the exact cone point).
+TEST_P(GenusCases, DualVHasSaneMetrics) {
+  const Case& cs = GetParam();
+  const Foliated* x = case_foliation(cs);
+  if (!x) GTEST_SKIP() << cs.name << " not present (../shared/meshes)";
+  ASSERT_EQ(x->f.conn.n_edges, static_cast<int>(x->loaded.mesh.n_edges())) << "configuration " << cs.configuration << " missing";
+  ASSERT_TRUE(x->f.diffusion.converged);
+  ASSERT_TRUE(x->f.singularities.poles.empty());
+  const auto r = run(*x, VMethod::Dual);
+  expect_topology(x->loaded.mesh, x->f.conn, r);
+  const auto& m = r.metrics;
+  EXPECT_TRUE(std::isfinite(m.qc_max));
+  EXPECT_TRUE(std::isfinite(m.area_distortion));
+  EXPECT_LE(m.qc_mean, cs.dual_max_qc_mean);
+  EXPECT_LE(m.qc_p95, 1.5);                                       // measured <= 1.33
+  EXPECT_LE(100.0 * m.flipped_faces / x->f.conn.n_faces, 0.25);   // measured <= 0.18% (13 of 7200)
+  EXPECT_LT(m.seam_transition_error_max, cs.dual_max_transition);
+  EXPECT_LT(r.dual_closure_residual, 1e-2);                       // measured <= 1.9e-3 (F to 1e-6)
+  std::cout << "  " << cs.name << " cfg" << cs.configuration << " dual v: qc mean/p95/max " << m.qc_mean << " " << m.qc_p95
+            << " " << m.qc_max << ", flips " << m.flipped_faces << ", transition " << m.seam_transition_error_max
+            << ", ratio-1 " << m.seam_length_ratio_max - 1.0 << ", closure " << r.dual_closure_residual << "\n";
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Genus2And3, GenusCases,
     ::testing::Values(
-        // Measured (tolerance 1e-6): qc mean/p95, flips.
-        Case{"procedural-g2-12", 0, 1e-6, 1.20, 1.26, 0.1, kCoarse},  // 1.178/1.235, 2 of 2054
-        Case{"procedural-g2-12", 1, 1e-6, 1.12, 1.17, 0.1, kCoarse},  // 1.098/1.145, 0
-        Case{"procedural-g3-12", 0, 1e-6, 1.18, 1.34, 0.1, kCoarse},  // 1.159/1.317, 2 of 2904
-        Case{"procedural-g3-12", 2, 1e-6, 1.14, 1.25, 0.1, kCoarse},  // 1.113/1.225, 1
-        Case{"eight_5k.off", 1, 1e-6, 1.05, 1.2, 0.1, ""},           // 1.049/1.100, 5 of 11092
-        Case{"eight_5k.off", 2, 1e-6, 1.09, 1.2, 0.1, "one loop: far field K ~ 1.07"},  // 1.070/1.135
+        // Measured (tolerance 1e-6, Whitehead diffusion): lsq qc mean/p95, flips; dual qc
+        // mean/p95, flips, seam transition error, closure residual of the dual 1-form.
+        Case{"procedural-g2-12", 0, 1e-6, 1.20, 1.26, 0.1, kCoarse, 1.50, 1e-3},   // 1.177/1.235, 2 of 2054; dual 1.422/1.236, 1, 2.2e-4, 3.8e-4
+        Case{"procedural-g2-12", 1, 1e-6, 1.12, 1.17, 0.1, kCoarse, 1.15, 5e-4},   // 1.098/1.145, 0; dual 1.100/1.150, 0, 8.0e-5, 1.9e-4
+        Case{"procedural-g3-12", 0, 1e-6, 1.18, 1.34, 0.1, kCoarse, 1.30, 1e-3},   // 1.159/1.317, 2 of 2904; dual 1.228/1.318, 3, 2.0e-4, 4.5e-4
+        Case{"procedural-g3-12", 2, 1e-6, 1.14, 1.25, 0.1, kCoarse, 1.17, 1e-3},   // 1.113/1.225, 1; dual 1.118/1.224, 1, 2.6e-4, 1.5e-4
+        Case{"eight_5k.off", 1, 1e-6, 1.05, 1.2, 0.1, "", 1.12, 3e-3},             // 1.049/1.100, 5 of 11092; dual 1.078/1.123, 4, 7.4e-4, 1.9e-3
+        Case{"eight_5k.off", 2, 1e-6, 1.09, 1.2, 0.1, "one loop: far field K ~ 1.07", 1.13, 1e-3},  // 1.070/1.135, 3; dual 1.091/1.149, 2, 2.8e-4, 7.1e-4
         // One loop on 3holes: 7 zeros, five of them within 2.5e-3 of each other in v on one
         // critical leaf (u equal), two rings apart on the mesh: 13 of 7200 faces flip (0.18%)
-        // between them; this case does not meet the 0.1% flip target.
-        Case{"3holes_4k.off", 0, 1e-6, 1.25, 1.36, 0.2, "clustered zeros (see above)"},  // 1.222/1.344, 13
-        Case{"3holes_4k.off", 1, 1e-6, 1.12, 1.23, 0.1, kCoarse},     // 1.096/1.203, 1 of 7200
-        Case{"3holes_4k.off", 2, 1e-6, 1.10, 1.2, 0.1, kCoarse}),     // 1.077/1.177, 0
+        // between them; this case does not meet the 0.1% flip target (nor does the dual v).
+        Case{"3holes_4k.off", 0, 1e-6, 1.25, 1.36, 0.2, "clustered zeros (see above)", 1.30, 2e-3},  // 1.222/1.343, 13; dual 1.254/1.332, 13, 5.3e-4, 7.3e-4
+        Case{"3holes_4k.off", 1, 1e-6, 1.12, 1.23, 0.1, kCoarse, 1.15, 5e-4},     // 1.096/1.203, 1 of 7200; dual 1.107/1.226, 1, 1.2e-4, 4.1e-4
+        Case{"3holes_4k.off", 2, 1e-6, 1.10, 1.2, 0.1, kCoarse, 1.13, 1e-3}),     // 1.076/1.177, 0; dual 1.086/1.210, 0, 1.8e-4, 3.6e-4
     [](const auto& info) {
       std::string n = std::string(info.param.name) + "_cfg" + std::to_string(info.param.configuration);
       for (auto& ch : n)
@@ -412,7 +723,7 @@ TEST(NaturalCoords, DistortionShrinksWithResolution) {
     const auto configs = test::loop_configurations(loaded.mesh, build_connectivity(loaded.mesh), 2, 1, 2024);
     ASSERT_EQ(configs.size(), 1u);
     ASSERT_EQ(configs[0].size(), 1u);
-    FoliateOptions o;
+    FoliateOptions o = whitehead();
     o.diffusion.tolerance = 1e-6;
     const auto f = foliate(loaded.mesh, loaded.report, configs[0], o);
     ASSERT_TRUE(f.diffusion.converged);

@@ -23,38 +23,91 @@
 //     a zero, a maximum dual spanning tree of the other edges weighted by the length of the loop
 //     each closes (Erickson-Whittlesey), T plus the 2g left-over edges, pruned of degree-1
 //     vertices except zeros.  Each tripod vertex p hangs on the cut by one edge, p - m, where m is
-//     its *anchor*, a corner of its face (see 5).
+//     its *anchor*, a corner of its face (see 6).
 //  3. u (Sec. 5.3): F integrated face by face across non-cut edges; in a closed triangle the
 //     vertex at the tight corner lies between the other two; across a zero-valued edge the
 //     gradient of u keeps its direction (the two far vertices lie on opposite sides in u).  Every
 //     decision is read off F with the same tau as `classify`, never off accumulated sums, so the
 //     integration sees the markers that placed the zeros.  Each cut arc gets u' = s u + c,
 //     s = +-1, checked constant along the arc.
-//  4. v: least-squares conjugate, min sum_t area_t |grad v - J grad u|^2 over the cut disk
-//     (J = +90 degree rotation about the face normal), each cut arc tied exactly by u's sign,
-//     v' = s v + c_arc with c_arc free (eliminated exactly, not penalised; the arcs' offsets stay
-//     consistent around every branch vertex), one value pinned.
-//  5. Output on the input mesh.  The seam is the cut minus the edges p - m.  A linear triangle
+//  4. v, VMethod::Lsq (default): least-squares conjugate, min sum_t area_t |grad v - J grad u|^2
+//     over the cut disk (J = +90 degree rotation about the face normal), each cut arc tied
+//     exactly by u's sign, v' = s v + c_arc with c_arc free (eliminated exactly, not penalised;
+//     the arcs' offsets stay consistent around every branch vertex), one value pinned.
+//  4'. v, VMethod::Dual: the paper's Algorithm 3 (Sec. 5.5, 5.5.1, with Sec. 5.4's dual zeros).
+//     The Hodge dual of F on each dual edge, with u's orientation: vt(L) - vt(R) =
+//     alpha_ab (u_b - u_a) across edge a -> b (L the face holding a -> b), alpha the weights F is
+//     harmonic for (`dual_weights`).  F coclosed at a regular vertex (A_up = A_down) is exactly
+//     this 1-form closed around it, so it integrates on the dual of the cut disk.  The extended
+//     mesh M^ce gives every vertex copy its whole 1-ring: the faces beyond the cut enter its chart
+//     through each cut arc's transition of vt (u's sign s, offset the mean over the arc's edges
+//     of vt(R) - s (vt(L) - step): the integral of the form across the cut).  Eq. 2: v of a
+//     vertex copy is the mean of vt over the input faces of its ring.  At an odd zero (a simple
+//     zero vertex, a tripod vertex) the ring does not close -- once around, vt -> -vt + c -- and
+//     v is the fixed point c / 2: the dual zero that Sec. 5.4 places on the primal zero (for a
+//     simple zero vertex this is the paper's dual tripod, (A1 + A2 - A3) / 2 from the dual vertex
+//     between sectors 1 and 2).  Deviations, each for a reason:
+//       - the 1-form is integrated in the least-squares sense over the uncut edges (the nearest
+//         exact form): F is coclosed only to the diffusion's tolerance, so a path integral would
+//         depend on the path; for a closed form the two are the same;
+//       - tripod edges carry no dual flux (alpha = 0) instead of the cotangent weights of the
+//         split triangles: F is harmonic for the input alpha, and with the sub-triangles' own
+//         weights the form would not be closed at the three corners of every zero face; so the
+//         three sub-triangles are one dual vertex, the dual integration is the input mesh's, and
+//         a face zero's v is vt of its face (the fixed point above);
+//       - the arcs' v offsets are fitted (mean of v_right - s v_left): the dual v is not exactly
+//         seamless, and `metrics.seam_transition_error_max` reports how far it is (measured 2e-10
+//         of the UV diagonal on the torus with F to 1e-12; 8e-5 to 7e-4 on genus 2-3 with F to
+//         1e-6; it follows `dual_closure_residual`, how far F is from coclosed, and the zeros,
+//         where Eq. 2 and the fixed point only approximate the cone).
+//     Merges and anchors (5, 6) are decided on the lsq coordinates (exact); the dual v then uses
+//     the same cut, anchors and output stage, with the transport around anchors not checked
+//     (the slits' two sides agree only to the dual's seam error; they are snapped).
+//  5. Coincident zeros.  Two zeros whose natural coordinates coincide -- the supports share an
+//     input vertex x (corners of two zero faces, or a zero face and a zero vertex at its corner)
+//     and their UVs, carried around x into one chart, agree within `coincidence_tolerance` of the
+//     UV diagonal -- are one zero of the quadratic differential seen twice: a double zero split
+//     by the discretization, the two sitting on one critical leaf with a saddle connection of
+//     length 0 between them.  The holonomy forces this exactly (to ~1e-16): when u's seam signs
+//     are orientable outside a disk holding the two simple zeros, the translation part of the
+//     holonomy around that disk, 2 (P2 - P1), must vanish.  Placed on two different anchors they
+//     collapse the faces between them (qc_max 3e13).  So a group of coincident zeros becomes one
+//     zero of the summed index (`output_zeros`) at one input vertex: the zero vertex of the group
+//     if it has one, else the common corner of its zero faces nearest to it in the flat metric
+//     (smallest tripod values).  The members' tripod vertices move to the one 3D point where
+//     their prongs meet (on the shared edge (a, b), x_a from a; or the zero vertex), the
+//     sub-triangles between that point and the edge (or vertex) have zero area in the flat metric
+//     and get no lsq energy, and all members hang on the group's vertex, so the output cut passes
+//     through it.  Clusters with no such vertex (two zero vertices, or zero faces sharing no free
+//     vertex) are not merged and named in `warnings`.
+//  6. Output on the input mesh.  The seam is the cut minus the edges p - m.  A linear triangle
 //     cannot hold the cone point of a zero in its interior (the 3 pi cone of a simple zero): the
 //     sub-triangles' corners at the anchor m do NOT agree (they differ by the point reflection
-//     about p's UV).  So the output moves each face zero onto its anchor: every corner at m takes
-//     the UV of p, carried into that corner's chart by the seam transitions (around m they
-//     compose to the reflection about p, which fixes p, so this is exactly consistent).  A split
-//     face (m, j, k) maps onto the image of its sub-triangle (p, j, k); other corners keep their
-//     natural coordinates.  The anchor is the corner (not holding another zero) whose choice
-//     flips fewest and distorts least the faces around the face's corners (start: the smallest
-//     tripod value).  Then the UVs within `anchor_relax_rings` rings of each anchor are relaxed
-//     conformally (LSCM energy, zeros and the outside fixed, seam transitions kept exactly).
-//     The result is exactly seamless on the input mesh: across every non-seam edge the two faces
-//     have bit-identical (u, v) at each endpoint; across every seam edge uv' = s uv + c (up to
-//     the closedness residual of F, ~1e-12).
+//     about p's UV).  So the output moves each face zero (each group) onto its anchor: every
+//     corner at m takes the UV of p, carried into that corner's chart by the seam transitions
+//     (around m they compose to the reflection about p, which fixes p, so this is exactly
+//     consistent); the copies of m on both sides of each member's slit hold the group's UV
+//     exactly (one value per copy, the mean of the members' UVs there).  A split face (m, j, k)
+//     maps onto the image of its sub-triangle (p, j, k); other corners keep their natural
+//     coordinates.  The anchor of a single face zero is the corner (not holding another zero)
+//     whose choice flips fewest and distorts least the faces around the face's corners (start:
+//     the smallest tripod value).  Then the UVs within `anchor_relax_rings` rings of each anchor
+//     are relaxed conformally (LSCM energy, zeros and the outside fixed, seam transitions kept
+//     exactly).  With lsq the result is exactly seamless on the input mesh: across every
+//     non-seam edge the two faces have bit-identical (u, v) at each endpoint; across every seam
+//     edge uv' = s uv + c (up to the closedness residual of F, ~1e-12).  With the dual v the
+//     first holds, the second only to its seam error.
 //
 // Known limits (measured, see tests/cpp/test_natural_coords.cpp): K - 1 is the O(h)
 // interpolation error of any piecewise-linear map (on make_torus(64, 32) the exact conformal map
 // sampled at the vertices has qc_mean 1.0414, and this map matches it); zeros that are much
 // closer in the flat metric than the mesh resolves (pairs and clusters on one critical leaf)
-// flip or squeeze a few faces between them.
-//
+// flip or squeeze a few faces between them.  A merged double zero on an edge (a, b) is moved to
+// a; b lies "behind" the cone as seen from a, and the two faces on the edge cannot both wrap it
+// (a 4 pi cone needs each ring edge to subtend < pi): on the procedural genus-2 surface one of
+// them flips (its cone angle in the output is 2 pi plus that fold, not 4 pi); the anchor
+// relaxation, linear with the outside fixed, does not untangle it.
+
 // Conventions:  corner i of face f is conn.face_vertices[f][i].  UV units: u is in the units of
 // F (a loop of weight w has u-period w).  Orientation: the map preserves the faces' orientation
 // (v is mirrored only if most faces came out negative).
@@ -71,7 +124,7 @@ namespace hqd {
 
 enum class VMethod {
   Lsq,   ///< least-squares conjugate with u's seam signs imposed exactly: seamless (default)
-  Dual,  ///< the paper's Algorithm 3 (Hodge dual on the extended dual mesh): not implemented yet
+  Dual,  ///< the paper's Algorithm 3 (Hodge dual on the extended dual mesh, Eq. 2): not exactly seamless
 };
 
 struct NaturalCoordsOptions {
@@ -83,6 +136,17 @@ struct NaturalCoordsOptions {
                                       ///< that accurate, and splitting it would give a sliver
   int anchor_relax_rings = 2;  ///< conformal relaxation of the UVs within this many rings of each
                                ///< face zero's anchor (0: none; the moved anchors as they are)
+  std::vector<int> uncut_edges;  ///< input edges the seam avoids (e.g. diagonals a caller added to
+                                 ///< split quads): the cut's trees avoid them; one is cut only if
+                                 ///< no other edge closes the disk (the metrics then show its seam)
+  bool merge_coincident_zeros = true;  ///< zeros with the same natural coordinates become one zero
+                                       ///< at one input vertex (false: the old behaviour, which
+                                       ///< collapses the faces between their anchors)
+  double coincidence_tolerance = 1e-9;  ///< "the same natural coordinates": within this fraction of
+                                        ///< the UV bounding-box diagonal (they agree to ~1e-15)
+  std::vector<double> dual_weights;  ///< VMethod::Dual: #E Hodge-star weights alpha, the ones F is
+                                     ///< harmonic for (FoliateResult::alpha); empty: cotangent
+                                     ///< weights, non-positive ones clamped as `foliate` does by default
 };
 
 /// Quality of a UV map on a mesh (ALGORITHM.md Sec. 6).  K = s1 / s2 of each face's Jacobian
@@ -112,17 +176,28 @@ struct SeamArc {
 struct ZeroPoint {
   bool in_face = false;  ///< a zero face (split by the tripod rule) rather than a zero vertex
   int face = -1;         ///< input face (in_face), else -1
-  int vertex = -1;       ///< input vertex the seam uses for it: the zero itself, the face's anchor,
-                         ///< or (snapped) the corner it sits at
+  int vertex = -1;       ///< input vertex the seam uses for it: the zero itself, the face's anchor
+                         ///< (merged: the group's vertex), or (snapped) the corner it sits at
   bool snapped = false;  ///< in_face, but a tripod value is below zero_snap_tolerance: treated as a
                          ///< zero at corner `vertex` (the face is not split)
   int index = -1;        ///< -1 simple zero, -2 double zero, ...
   std::array<double, 3> barycentric{1.0, 0.0, 0.0};  ///< in_face: Gergonne rule (snapped: 1 at
-                                                     ///< `vertex`), in corner order of
-                                                     ///< conn.face_vertices[face]; else unused
+                                                     ///< `vertex`; merged: the point where the
+                                                     ///< group's prongs meet, see stage 5), in
+                                                     ///< corner order of conn.face_vertices[face]
   std::array<double, 3> tripod{0.0, 0.0, 0.0};       ///< in_face: tripod values x_i per corner
   std::array<double, 3> position{0.0, 0.0, 0.0};     ///< exact 3D position (the vertex, or in the face)
   std::array<double, 2> uv{0.0, 0.0};  ///< the zero's UV (in the chart of `face`, or of one corner of `vertex`)
+  int output_zero = -1;  ///< index into NaturalCoordsResult::output_zeros of the zero of the map it is part of
+};
+
+/// A zero of the output map: an input vertex where one zero, or several coincident ones merged,
+/// sit (the cone point of the flat metric |du + i dv|, cone angle (2 - index) pi).
+struct OutputZero {
+  int vertex = -1;           ///< input vertex (on the seam)
+  int index = -1;            ///< sum of the members' indices (-2 for two simple zeros merged)
+  std::vector<int> members;  ///< indices into NaturalCoordsResult::zeros, ascending
+  std::array<double, 2> uv{0.0, 0.0};  ///< its UV in the chart of one corner of `vertex`
 };
 
 /// Topology of the mesh cut open along a set of edges.
@@ -138,6 +213,8 @@ struct NaturalCoordsResult {
   std::vector<int> seam_arc_of_edge;  ///< #E: index into seam_arcs, or -1 off the seam
   std::vector<SeamArc> seam_arcs;
   std::vector<ZeroPoint> zeros;       ///< in the order of the `zeros` argument
+  std::vector<OutputZero> output_zeros;  ///< the zeros of the map: coincident zeros merged (indices sum to 4 - 4g)
+  std::vector<std::string> warnings;     ///< e.g. coincident zeros that could not be merged
   UvMetrics metrics;
   CutCheck cut;                       ///< the input mesh cut along seam_edges (a disk)
   int cut_euler_characteristic = 0;   ///< = cut.euler_characteristic
@@ -149,6 +226,8 @@ struct NaturalCoordsResult {
   double u_transition_error = 0.0;      ///< max |u' - (s u + c)| over working cut corners / max F
   double anchor_shift_max = 0.0;        ///< max UV distance an anchor corner moved (to its zero) / UV
                                         ///< diagonal, before the relaxation
+  double dual_closure_residual = 0.0;   ///< VMethod::Dual: max |vt_L - vt_R - alpha du| over uncut
+                                        ///< working edges / max |alpha du| (0 for lsq)
 };
 
 /// Natural coordinates of F, written on the input mesh.
@@ -160,10 +239,11 @@ struct NaturalCoordsResult {
 /// \param tau    tight-corner / zero-value tolerance used for F (FoliateResult::tau)
 /// \pre mesh closed manifold of genus >= 1; F finite, >= 0 and valid; no poles.
 /// \throw InvalidInput on sizes that do not match, a non-finite or invalid F, poles, zeros that
-///        do not match F, a degenerate (all-zero) zero face, or VMethod::Dual (not implemented).
+///        do not match F, a degenerate (all-zero) zero face, a negative coincidence_tolerance,
+///        or (VMethod::Dual) dual_weights of the wrong size or not positive and finite.
 /// \throw SolverError if the cut is not a disk, the integration or a seam transition is not
-///        consistent within opts.consistency_tolerance, the solve fails, or a UV would be NaN or
-///        infinite or a UV face degenerate.
+///        consistent within opts.consistency_tolerance, merged zeros do not coincide (lsq), the
+///        solve fails, or a UV would be NaN or infinite or a UV face degenerate.
 NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
                                         const std::vector<Singularity>& zeros, double tau,
                                         const NaturalCoordsOptions& opts = {});
