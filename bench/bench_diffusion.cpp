@@ -1,18 +1,33 @@
-// Benchmark of the diffusion (not a test): three-step versus GTP.
+// Benchmark of the diffusion (not a test): three-step versus GTP, Fast versus Whitehead.
 //
 //   bench_diffusion scaling  [--cap MOVES] [--tol T] MESH_OR_GENERATOR...
 //   bench_diffusion robustness [--configs N] [--tol T] [--cap MOVES] MESH...
+//   bench_diffusion compare [--configs N] [--tol T] [--cap MOVES] [--warm T] [--repair MOVES]
+//                           [--sweep MOVES] [--only whitehead|fast] [--cholmod] MESH...
+//   bench_diffusion series [--tol T] [--whitehead-up-to NV] MESH_OR_GENERATOR...
 //
 // A mesh argument is a file, or "gen:G:RES" for generate_surface({G, RES}).
 // `scaling` uses the first automatic loop of each mesh; it prints a Markdown table of vertices,
 // moves, energy, seconds, poles and zeros per method.  `robustness` runs N automatic loop
 // configurations per mesh and counts how many end with poles under each method.
+// `compare` runs the three-step diffusion with both solvers (Whitehead, Fast) on the first N
+// automatic configurations (default 1) of each mesh, each run in a child process so that its peak
+// memory (ru_maxrss) is its own; it prints seconds, moves, solves, energy, the relative energy gap
+// to Whitehead, the largest edge difference (relative to the largest weight), whether the zeros
+// are the same vertices / faces, zeros, poles, invalid faces and peak memory.  `series` runs Fast
+// (and Whitehead up to NV vertices) on each mesh and fits seconds ~ n^p by least squares in log-log.
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
 #include "hqd/pipeline.h"
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
@@ -42,9 +57,11 @@ std::vector<std::vector<Loop>> configurations(const LoadedMesh& m, int how_many,
   return admissible_configurations(m.mesh, build_connectivity(m.mesh), m.report.genus, how_many, seed);
 }
 
-FoliateResult run(const LoadedMesh& m, const std::vector<Loop>& loops, DiffusionMethod method, double tol, long long cap) {
+FoliateResult run(const LoadedMesh& m, const std::vector<Loop>& loops, DiffusionMethod method, double tol, long long cap,
+                  DiffusionSolver solver = DiffusionSolver::Whitehead) {
   FoliateOptions o;
   o.diffusion.method = method;
+  o.diffusion.solver = solver;
   o.diffusion.tolerance = tol;
   o.diffusion.max_moves = cap;
   return foliate(m.mesh, m.report, loops, o);
@@ -98,27 +115,242 @@ int robustness(const std::vector<std::string>& meshes, int n, double tol, long l
   return 0;
 }
 
+
+// One run of foliate() in a child process, so that its peak memory is its own.
+struct Outcome {
+  bool ok = false;
+  double seconds = 0.0;        // foliate(), loops to foliation
+  double solve_seconds = 0.0;  // Fast: assembling and factorizing
+  long long moves = 0;
+  int solves = 0, rounds = 0;
+  double energy = 0.0;
+  bool converged = false;
+  int poles = 0, invalid = 0;
+  std::vector<std::pair<int, int>> zeros;  // (is_face, id) on the triangulation diffused on
+  std::vector<double> values;              // on the triangulation diffused on
+  double peak_mib = 0.0;
+};
+
+template <class T>
+void put(int fd, const T* p, size_t n) {
+  const char* c = reinterpret_cast<const char*>(p);
+  size_t left = n * sizeof(T);
+  while (left > 0) {
+    const ssize_t w = ::write(fd, c, left);
+    if (w <= 0) _exit(3);
+    c += w;
+    left -= static_cast<size_t>(w);
+  }
+}
+template <class T>
+bool get(int fd, T* p, size_t n) {
+  char* c = reinterpret_cast<char*>(p);
+  size_t left = n * sizeof(T);
+  while (left > 0) {
+    const ssize_t r = ::read(fd, c, left);
+    if (r <= 0) return false;
+    c += r;
+    left -= static_cast<size_t>(r);
+  }
+  return true;
+}
+
+Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const FoliateOptions& o) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw SolverError("pipe failed");
+  std::fflush(stdout);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(fds[0]);
+    try {
+      const auto r = foliate(m.mesh, m.report, loops, o);
+      const auto& sing = r.intrinsic ? r.working_singularities : r.singularities;
+      const auto& vals = r.intrinsic ? r.working_values : r.diffusion.values;
+      const double d[4] = {r.seconds_total, r.diffusion.solve_seconds, r.diffusion.energy, 0.0};
+      const long long l[7] = {r.diffusion.moves, r.diffusion.solves, r.diffusion.rounds, r.diffusion.converged,
+                              static_cast<long long>(sing.poles.size()), sing.invalid_faces,
+                              static_cast<long long>(sing.zeros.size())};
+      put(fds[1], d, 4);
+      put(fds[1], l, 7);
+      for (const auto& z : sing.zeros) {
+        const int zz[2] = {z.is_face ? 1 : 0, z.id};
+        put(fds[1], zz, 2);
+      }
+      const long long nv = static_cast<long long>(vals.size());
+      put(fds[1], &nv, 1);
+      put(fds[1], vals.data(), vals.size());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      _exit(2);
+    }
+    ::close(fds[1]);
+    _exit(0);
+  }
+  ::close(fds[1]);
+  Outcome out;
+  double d[4];
+  long long l[7];
+  if (get(fds[0], d, 4) && get(fds[0], l, 7)) {
+    out.seconds = d[0];
+    out.solve_seconds = d[1];
+    out.energy = d[2];
+    out.moves = l[0];
+    out.solves = static_cast<int>(l[1]);
+    out.rounds = static_cast<int>(l[2]);
+    out.converged = l[3] != 0;
+    out.poles = static_cast<int>(l[4]);
+    out.invalid = static_cast<int>(l[5]);
+    out.zeros.resize(l[6]);
+    bool ok = true;
+    for (auto& z : out.zeros) {
+      int zz[2];
+      ok = ok && get(fds[0], zz, 2);
+      z = {zz[0], zz[1]};
+    }
+    long long nv = 0;
+    ok = ok && get(fds[0], &nv, 1);
+    out.values.resize(nv);
+    ok = ok && get(fds[0], out.values.data(), out.values.size());
+    out.ok = ok;
+  }
+  ::close(fds[0]);
+  int status = 0;
+  struct rusage ru;
+  ::wait4(pid, &status, 0, &ru);
+  out.ok = out.ok && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  out.peak_mib = ru.ru_maxrss / 1024.0;  // kilobytes on Linux
+  std::sort(out.zeros.begin(), out.zeros.end());
+  return out;
+}
+
+struct FastKnobs {
+  double warm = -1.0;      // < 0: the default
+  long long repair = -1;   // < 0: the default
+  long long sweep = -1;    // < 0: the default
+  std::string only;        // "whitehead" or "fast": run one solver only (compare)
+  FastFactorization factorization = FastFactorization::Auto;
+};
+
+FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap, const FastKnobs& k) {
+  FoliateOptions o;
+  o.diffusion.method = DiffusionMethod::ThreeStep;
+  o.diffusion.solver = solver;
+  o.diffusion.tolerance = tol;
+  o.diffusion.max_moves = cap;
+  if (k.warm >= 0.0) o.diffusion.fast.warm_tolerance = k.warm;
+  if (k.repair >= 0) o.diffusion.fast.repair_moves = k.repair;
+  if (k.sweep >= 0) o.diffusion.fast.sweep_moves = k.sweep;
+  o.diffusion.fast.factorization = k.factorization;
+  return o;
+}
+
+int compare(const std::vector<std::string>& meshes, int n, double tol, long long cap, const FastKnobs& k) {
+  std::printf("| mesh | genus | vertices | loops | solver | seconds | moves | moves/vertex | solves | rounds | energy | "
+              "energy gap | max edge diff | same zeros | zeros | poles | invalid faces | converged | peak MiB |\n");
+  std::printf("|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|\n");
+  for (const auto& arg : meshes) {
+    const auto m = load(arg);
+    const auto configs = configurations(m, n, 1);
+    for (const auto& loops : configs) {
+      const Outcome w = k.only == "fast" ? Outcome{} : run_child(m, loops, solver_options(DiffusionSolver::Whitehead, tol, cap, k));
+      const Outcome f = k.only == "whitehead" ? Outcome{} : run_child(m, loops, solver_options(DiffusionSolver::Fast, tol, cap, k));
+      double wmax = 0.0;
+      for (const auto& L : loops) wmax = std::max(wmax, L.weight);
+      for (const Outcome* o : {&w, &f}) {
+        const bool fast = o == &f;
+        if (!k.only.empty() && k.only != (fast ? "fast" : "whitehead")) continue;
+        if (!o->ok) {
+          std::printf("| %s | %d | %d | %zu | %s | failed | | | | | | | | | | | | | |\n", label(arg).c_str(), m.report.genus,
+                      m.report.vertices, loops.size(), fast ? "fast" : "whitehead");
+          continue;
+        }
+        double diff = 0.0;
+        if (w.ok && o->values.size() == w.values.size())
+          for (size_t e = 0; e < w.values.size(); ++e) diff = std::max(diff, std::abs(o->values[e] - w.values[e]) / wmax);
+        const double gap = w.ok ? (o->energy - w.energy) / w.energy : 0.0;
+        std::printf("| %s | %d | %d | %zu | %s | %.3f | %lld | %.1f | %d | %d | %.12g | %.2e | %.2e | %s | %zu | %d | %d | %s | %.0f |\n",
+                    label(arg).c_str(), m.report.genus, m.report.vertices, loops.size(), fast ? "fast" : "whitehead",
+                    o->seconds, o->moves, static_cast<double>(o->moves) / m.report.vertices, o->solves, o->rounds,
+                    o->energy, gap, diff, fast ? (w.ok && o->zeros == w.zeros ? "yes" : "no") : "-", o->zeros.size(),
+                    o->poles, o->invalid, o->converged ? "yes" : "no", o->peak_mib);
+      }
+      if (w.ok && f.ok && w.seconds > 0.0) std::printf("| | | | | speed-up | %.1fx | | | | | | | | | | | | | |\n", w.seconds / f.seconds);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
+int series(const std::vector<std::string>& meshes, double tol, long long cap, int whitehead_up_to, const FastKnobs& k) {
+  std::printf("| mesh | genus | vertices | solver | seconds | moves | moves/vertex | solves | rounds | solve seconds | energy | zeros | poles | converged | peak MiB |\n");
+  std::printf("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n");
+  std::vector<double> lx, ly;
+  for (const auto& arg : meshes) {
+    const auto m = load(arg);
+    const auto configs = configurations(m, 1, 1);
+    if (configs.empty()) continue;
+    for (auto solver : {DiffusionSolver::Whitehead, DiffusionSolver::Fast}) {
+      const bool fast = solver == DiffusionSolver::Fast;
+      if (!fast && m.report.vertices > whitehead_up_to) continue;
+      const Outcome o = run_child(m, configs[0], solver_options(solver, tol, cap, k));
+      if (!o.ok) {
+        std::printf("| %s | %d | %d | %s | failed | | | | | | | | | | |\n", label(arg).c_str(), m.report.genus,
+                    m.report.vertices, fast ? "fast" : "whitehead");
+        continue;
+      }
+      std::printf("| %s | %d | %d | %s | %.3f | %lld | %.1f | %d | %d | %.3f | %.12g | %zu | %d | %s | %.0f |\n",
+                  label(arg).c_str(), m.report.genus, m.report.vertices, fast ? "fast" : "whitehead", o.seconds, o.moves,
+                  static_cast<double>(o.moves) / m.report.vertices, o.solves, o.rounds, o.solve_seconds, o.energy,
+                  o.zeros.size(), o.poles, o.converged ? "yes" : "no", o.peak_mib);
+      std::fflush(stdout);
+      if (fast) {
+        lx.push_back(std::log(static_cast<double>(m.report.vertices)));
+        ly.push_back(std::log(o.seconds));
+      }
+    }
+  }
+  if (lx.size() >= 2) {
+    double mx = 0, my = 0;
+    for (size_t i = 0; i < lx.size(); ++i) mx += lx[i], my += ly[i];
+    mx /= lx.size(), my /= ly.size();
+    double sxy = 0, sxx = 0;
+    for (size_t i = 0; i < lx.size(); ++i) sxy += (lx[i] - mx) * (ly[i] - my), sxx += (lx[i] - mx) * (lx[i] - mx);
+    std::printf("\nfast: seconds ~ n^%.2f (least squares over %zu meshes)\n", sxy / sxx, lx.size());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: bench_diffusion scaling|robustness [--configs N] [--tol T] [--cap MOVES] MESH...\n");
+    std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--cap MOVES] "
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
   double tol = 1e-5;
   long long cap = 0;
-  int n = 10;
+  int n = -1, whitehead_up_to = 0;
+  FastKnobs k;
   std::vector<std::string> meshes;
   for (int i = 2; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--tol") && i + 1 < argc) tol = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--cap") && i + 1 < argc) cap = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--configs") && i + 1 < argc) n = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--warm") && i + 1 < argc) k.warm = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--repair") && i + 1 < argc) k.repair = std::atoll(argv[++i]);
+    else if (!std::strcmp(argv[i], "--whitehead-up-to") && i + 1 < argc) whitehead_up_to = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) k.only = argv[++i];
+    else if (!std::strcmp(argv[i], "--sweep") && i + 1 < argc) k.sweep = std::atoll(argv[++i]);
+    else if (!std::strcmp(argv[i], "--cholmod")) k.factorization = FastFactorization::Cholmod;
     else meshes.push_back(argv[i]);
   }
   try {
     if (mode == "scaling") return scaling(meshes, tol, cap);
-    if (mode == "robustness") return robustness(meshes, n, tol, cap);
+    if (mode == "robustness") return robustness(meshes, n < 0 ? 10 : n, tol, cap);
+    if (mode == "compare") return compare(meshes, n < 0 ? 1 : n, tol, cap, k);
+    if (mode == "series") return series(meshes, tol, cap, whitehead_up_to, k);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

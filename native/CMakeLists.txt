@@ -11,6 +11,7 @@ add_library(hqd
   src/foliation.cpp
   src/graph_search.cpp
   src/diffusion.cpp
+  src/fast_diffusion.cpp
   src/pipeline.cpp
   src/generate.cpp
   src/uv_output.cpp
@@ -25,6 +26,14 @@ target_compile_definitions(hqd PUBLIC _USE_MATH_DEFINES)
 # Position-independent so the Python module (a shared object) can link the static library.
 set_target_properties(hqd PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(hqd PRIVATE -Wall -Wextra)
+# Optional CHOLMOD (Debian: libsuitesparse-dev) for the Fast diffusion's sparse solves.
+find_library(HQD_CHOLMOD_LIBRARY cholmod)
+find_path(HQD_CHOLMOD_INCLUDE cholmod.h PATH_SUFFIXES suitesparse)
+if(HQD_CHOLMOD_LIBRARY AND HQD_CHOLMOD_INCLUDE)
+  target_include_directories(hqd PRIVATE ${HQD_CHOLMOD_INCLUDE})
+  target_link_libraries(hqd PUBLIC ${HQD_CHOLMOD_LIBRARY})
+  target_compile_definitions(hqd PRIVATE HQD_HAVE_CHOLMOD)
+endif()
 
 add_executable(hqd_cli cli/main.cpp)
 set_target_properties(hqd_cli PROPERTIES OUTPUT_NAME hqd)

@@ -4,7 +4,7 @@
 //   hqd generate --genus G --resolution N --out MESH.obj
 //   hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]
 //   hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels|pants] [--diffusion three-step|gtp] [--tol T] [--max-moves N]
-//               [--triangulation clamp|intrinsic]
+//               [--solver fast|whitehead] [--triangulation clamp|intrinsic]
 //               [--report REPORT.json] [--foliation-out F.json] [--quiet]
 //   hqd param MESH --loops LOOPS.json|auto[:MODE] --out OUT.obj [--v-method lsq|dual] [...foliate options]
 //               [--report REPORT.json] [--uv-svg LAYOUT.svg]
@@ -41,7 +41,7 @@ const char* kUsage =
     "  hqd generate --genus G [--resolution N] --out MESH.obj\n"
     "  hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]\n"
     "  hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels|pants] [--diffusion three-step|gtp] [--tol T]\n"
-    "              [--max-moves N] [--triangulation clamp|intrinsic]\n"
+    "              [--max-moves N] [--solver fast|whitehead] [--triangulation clamp|intrinsic]\n"
     "              [--report REPORT.json] [--foliation-out F.json] [--quiet]\n"
     "  hqd param MESH --loops LOOPS.json|auto[:MODE] --out OUT.obj [--v-method lsq|dual]\n"
     "              [--diffusion three-step|gtp] [--tol T] [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]\n";
@@ -189,6 +189,10 @@ FoliateRun prepare_foliate(const Args& a) {
     if (!(o.diffusion.tolerance > 0.0)) throw hqd::InvalidInput("--tol must be positive");
   }
   if (a.has("max-moves")) o.diffusion.max_moves = to_int(a.get("max-moves"), "--max-moves");
+  const std::string solver = a.get("solver", "fast");
+  if (solver == "fast") o.diffusion.solver = hqd::DiffusionSolver::Fast;
+  else if (solver == "whitehead") o.diffusion.solver = hqd::DiffusionSolver::Whitehead;
+  else throw hqd::InvalidInput("--solver must be fast or whitehead, got '" + solver + "'");
   const std::string tri = a.get("triangulation", "clamp");
   if (tri == "intrinsic") o.triangulation = hqd::Triangulation::IntrinsicDelaunay;
   else if (tri == "clamp") o.triangulation = hqd::Triangulation::Clamp;
@@ -226,7 +230,7 @@ void print_summary(const FoliateRun& run, const hqd::FoliateResult& r) {
 }
 
 int cmd_foliate(int argc, char** argv) {
-  Args a = parse(argc, argv, {"quiet"}, {"loops", "diffusion", "tol", "max-moves", "triangulation", "report", "foliation-out"});
+  Args a = parse(argc, argv, {"quiet"}, {"loops", "diffusion", "tol", "max-moves", "triangulation", "solver", "report", "foliation-out"});
   const auto run = prepare_foliate(a);
   const auto result = hqd::foliate(run.loaded.mesh, run.loaded.report, run.loops, run.options);
   if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
@@ -240,7 +244,7 @@ int cmd_foliate(int argc, char** argv) {
 
 int cmd_param(int argc, char** argv) {
   Args a = parse(argc, argv, {"quiet"},
-                 {"loops", "diffusion", "tol", "max-moves", "triangulation", "v-method", "out", "report", "uv-svg"});
+                 {"loops", "diffusion", "tol", "max-moves", "triangulation", "solver", "v-method", "out", "report", "uv-svg"});
   if (!a.has("out")) throw hqd::InvalidInput("param needs --out OUT.obj");
   hqd::ParameterizeOptions po;
   const std::string vm = a.get("v-method", "lsq");

@@ -1,6 +1,7 @@
 #include "hqd/diffusion.h"
 
 #include "hqd/errors.h"
+#include "hqd/fast_diffusion.h"
 #include "hqd/foliation.h"
 
 #include <chrono>
@@ -61,8 +62,10 @@ using Clock = std::chrono::steady_clock;
 class Diffuser {
  public:
   Diffuser(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F, double wmax,
-           const DiffusionOptions& o)
-      : c_(c), alpha_(alpha), F_(std::move(F)), o_(o), heap_(c.n_vertices), wmax_(wmax) {
+           const DiffusionOptions& o, int first_stage = 1, int last_stage = 3,
+           std::vector<char>* visited = nullptr)
+      : c_(c), alpha_(alpha), F_(std::move(F)), o_(o), heap_(c.n_vertices), wmax_(wmax), first_(first_stage),
+        last_(last_stage), visited_in_(visited) {
     tau_ = o.tight_tolerance * wmax;
     guard_ = o.method == DiffusionMethod::ThreeStep && o.defer_pole_moves;
     threshold_ = o.tolerance * wmax;
@@ -77,18 +80,25 @@ class Diffuser {
 
   DiffusionResult run() {
     DiffusionResult r;
-    if (o_.method == DiffusionMethod::ThreeStep) {
+    // first_ = 1, last_ = 3 unless the Fast solver runs the stages piecewise.
+    if (visited_in_ && static_cast<int>(visited_in_->size()) == c_.n_vertices) visited_ = *visited_in_;
+    if (o_.method == DiffusionMethod::ThreeStep && first_ <= 1 && last_ >= 1) {
       stage_ = 1;
       timed(r.stages[0], [&] { stage1(); });
       r.foliation_graph_vertices.resize(c_.n_vertices);
       for (int v = 0; v < c_.n_vertices; ++v) r.foliation_graph_vertices[v] = visited_[v] ? 0 : 1;
       if (o_.keep_stage_values) r.after_stage1 = F_;
+    }
+    if (o_.method == DiffusionMethod::ThreeStep && first_ <= 2 && last_ >= 2) {
       stage_ = 2;
       timed(r.stages[1], [&] { stage2(); });
       if (o_.keep_stage_values) r.after_stage2 = F_;
     }
-    stage_ = 3;
-    timed(r.stages[2], [&] { stage3(); });
+    if (visited_in_) *visited_in_ = visited_;
+    if (last_ >= 3) {
+      stage_ = 3;
+      timed(r.stages[2], [&] { stage3(); });
+    }
     r.energy = energy_ = dirichlet_energy(alpha_, F_);
     r.moves = moves_;
     double worst = 0.0;
@@ -353,6 +363,8 @@ class Diffuser {
   const DiffusionOptions& o_;
   VertexHeap heap_;
   double wmax_;
+  int first_ = 1, last_ = 3;
+  std::vector<char>* visited_in_ = nullptr;  // Fast solver: visited flags kept across calls
   double tau_ = 0.0, threshold_ = 0.0, energy_ = 0.0, initial_top_ = 0.0;
   long long moves_ = 0, max_moves_ = 0;
   bool capped_ = false;
@@ -370,11 +382,24 @@ class Diffuser {
 
 }  // namespace
 
+namespace detail {
+
+DiffusionResult whitehead_stages(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F,
+                                 double weight_max, const DiffusionOptions& opts, int first_stage, int last_stage,
+                                 std::vector<char>* visited) {
+  Diffuser d(c, alpha, std::move(F), weight_max, opts, first_stage, last_stage, visited);
+  return d.run();
+}
+
+}  // namespace detail
+
 DiffusionResult diffuse(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F0,
                         double weight_max, const DiffusionOptions& opts) {
   if (!(weight_max > 0.0)) throw InvalidInput("the largest loop weight must be positive");
   if (F0.size() != static_cast<size_t>(c.n_edges) || alpha.size() != static_cast<size_t>(c.n_edges))
     throw InvalidInput("foliation and weights must have one value per edge");
+  if (opts.solver == DiffusionSolver::Fast && opts.method == DiffusionMethod::ThreeStep)
+    return fast_diffuse(c, alpha, std::move(F0), weight_max, opts);
   Diffuser d(c, alpha, std::move(F0), weight_max, opts);
   return d.run();
 }

@@ -13,6 +13,13 @@
 // move, W the vertex's weight sum).  This is a relative residual of the coclosedness condition
 // (the paper's Eq. 1).  After `max_moves` moves it stops with converged = false; the foliation
 // returned is valid either way (moves never break a triangle inequality).
+//
+// Solvers: `Whitehead` is the paper's method, every stage by single-vertex optimal moves.
+// `Fast` (fast_diffusion.h, the default) runs the same three stages but lets sparse solves of
+// the energy, with the foliation's combinatorics fixed, do the smoothing that costs Whitehead
+// thousands of moves per vertex; local Whitehead moves still do every change of combinatorics
+// (zeros, critical moves, the pole guard).  It stops by the same rule and reaches the same
+// foliation (tests/cpp/test_fast_diffusion.cpp; docs/benchmarks.md).
 #pragma once
 
 #include "hqd/mesh.h"
@@ -28,6 +35,29 @@ enum class DiffusionMethod {
   Gtp,        ///< the baseline: a max-heap of gradients, every move allowed
 };
 
+enum class DiffusionSolver {
+  Whitehead,  ///< the paper's single-vertex Whitehead moves in every stage (bit-identical to before)
+  Fast,       ///< ThreeStep only: sparse solves plus local Whitehead moves (fast_diffusion.h)
+};
+
+enum class FastFactorization {
+  Auto,        ///< EigenLdlt (measured faster here, docs/benchmarks.md)
+  EigenLdlt,   ///< Eigen's SimplicialLDLT with AMD ordering
+  Cholmod,     ///< SuiteSparse CHOLMOD supernodal LLT if built in (libsuitesparse-dev), else EigenLdlt
+};
+
+/// Knobs of the Fast solver (fast_diffusion.h explains each step).
+struct FastDiffusionOptions {
+  long long sweep_moves = 0;      ///< stage 1: Whitehead moves per sweep between solves; 0: #V
+  int max_sweeps = 100000;        ///< stage 1: sweeps before stage 2 starts regardless
+  double warm_tolerance = 1e-2;   ///< Whitehead stage 3 runs to this relative step before the first solve
+  long long repair_moves = 0;     ///< Whitehead moves per repair round; 0: #V
+  int max_rounds = 200;           ///< solve + repair rounds before falling back to plain Whitehead moves
+  int max_pin_rounds = 30;        ///< re-solves per round with the blocking vertices pinned
+  FastFactorization factorization = FastFactorization::Auto;
+  bool fallback = true;           ///< redo with the Whitehead solver if Fast ends unconverged or with a pole
+};
+
 /// Reported to the progress callback; return false from it to cancel (throws Cancelled).
 struct Progress {
   std::string stage;      ///< "stage1", "stage2", "stage3" (or "gtp")
@@ -39,6 +69,10 @@ using ProgressCallback = std::function<bool(const Progress&)>;
 
 struct DiffusionOptions {
   DiffusionMethod method = DiffusionMethod::ThreeStep;
+  /// Fast is the default: same foliation as Whitehead (tests/cpp/test_fast_diffusion.cpp), and
+  /// test_configurations passes with it (docs/benchmarks.md).
+  DiffusionSolver solver = DiffusionSolver::Fast;  ///< Gtp always uses Whitehead moves
+  FastDiffusionOptions fast;        ///< solver Fast only
   double tolerance = 1e-7;          ///< relative step tolerance (see above)
   double tight_tolerance = 1e-12;   ///< tight-corner / zero test, relative to the largest weight
   long long max_moves = 0;          ///< 0: 20000 moves per vertex
@@ -69,6 +103,11 @@ struct DiffusionResult {
   StageStats stages[3];             ///< ThreeStep: stages 1-3; Gtp: stage 3 only
   std::vector<char> foliation_graph_vertices;  ///< ThreeStep: #V, 1 if unvisited after stage 1
   std::vector<double> after_stage1, after_stage2;  ///< if keep_stage_values
+  // Solver Fast only (zero otherwise):
+  int solves = 0;                   ///< sparse factorizations (including re-solves with pins)
+  int rounds = 0;                   ///< solve + repair rounds
+  double solve_seconds = 0.0;       ///< assembling, factorizing and solving
+  bool fell_back = false;           ///< Fast ended unconverged or with a pole and was redone by Whitehead
 };
 
 /// \pre F0 valid on every face, alpha > 0, weight_max > 0.

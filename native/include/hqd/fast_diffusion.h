@@ -1,0 +1,74 @@
+// hqd/fast_diffusion.h -- accelerated diffusion: sparse solves with the combinatorics fixed.
+//
+// Same problem as diffusion.h (Zhao, Wang & Wang, Sec. 4.5; ALGORITHM.md Sec. 3-4): a
+// Whitehead-equivalent foliation of least Dirichlet energy, reached by the same three stages
+// and stopped by the same rule, with most single-vertex moves replaced by sparse solves.
+//
+// The solve (fixed_combinatorics_step).  Freeze the combinatorics: which corners are tight,
+// which spokes are 0.  A vertex with exactly two tight corners and no zero spoke ("free") has
+// one Whitehead direction d_v: -1 on the spokes of one sector, +1 on the other's.  Moving every
+// free vertex, F(x) = F + sum_v x_v d_v, is u_v -> u_v + x_v for the natural coordinate u with
+// every transition and every zero held fixed (zeros, poles and vertices with a zero spoke are
+// not free), and E(x) = sum_e alpha_e F_e(x)^2 is a quadratic whose matrix is a signed
+// ("twisted") graph Laplacian: H_vv = sum of alpha over v's spokes, H_ij = alpha_ij d_i d_j.
+// H x = -g, g_v = G_v the move gradient of ALGORITHM.md Sec. 3, zeroes every free vertex's
+// gradient at once (Eq. 1 with equality).  The new foliation is |F + dF|: a face with a tight
+// corner keeps the identity F(qr) = F(pq) + F(pr) as a linear identity of signed values, so it
+// stays valid and closed even where a sign flips (the ordering of u on the face changes);
+// only zero faces can break.  The step is kept if every face is valid and every vertex and face
+// index is unchanged (no zero moves, no pole appears); otherwise the vertices that would change
+// an index ("blocking": a face's corners, a vertex and its neighbours) are pinned, x_v = 0,
+// first without a new solve (usually still a descent), then with one.  The zeros' u values
+// and the transitions stay fixed, so the class (ALGORITHM.md Sec. 3: the transverse measures
+// of closed curves) is kept; the solve never moves a zero.
+//
+// The diffusion (fast_diffuse):
+//   1. stage 1 (Algorithm 1, critical moves undone and marked) in sweeps of `fast.sweep_moves`
+//      Whitehead moves, each followed by a solve: the solve carries the loop's values across
+//      the visited region at once, which single moves do only by repetition; ends when a sweep
+//      finds no unvisited vertex to move;
+//   2. stage 2 as in diffusion.h, on the unvisited vertices;
+//   3. stage 3: Whitehead stage 3 (with the pole guard) to `fast.warm_tolerance`, then rounds of
+//      a solve and at most `fast.repair_moves` guarded Whitehead moves at the final tolerance
+//      (they move the zeros and the pinned vertices, where the combinatorics must change),
+//      until the stopping rule of diffusion.h holds right after a solve or after the moves.
+//      After `fast.max_rounds` rounds, plain Whitehead stage 3 finishes.
+// Every step lowers the energy and keeps F valid; zeros move only by Whitehead moves.
+// docs/benchmarks.md measures it against the Whitehead solver.
+#pragma once
+
+#include "hqd/diffusion.h"
+#include "hqd/mesh.h"
+
+#include <vector>
+
+namespace hqd {
+
+/// The Fast solver; diffuse() calls it for solver Fast with method ThreeStep.
+/// \pre as diffuse(): F0 valid on every face, alpha > 0, weight_max > 0.
+/// \throw Cancelled if the progress callback returns false.
+DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F0,
+                             double weight_max, const DiffusionOptions& opts);
+
+/// One solve (see above) on F in place, with at most max_pin_rounds re-solves after pinning.
+/// \pre F valid on every face, alpha > 0, tau as in diffusion.h (tight_tolerance * weight_max).
+struct FixedCombinatoricsStep {
+  int free_vertices = 0;    ///< vertices that moved (two tight corners, no zero spoke, not pinned)
+  int pinned = 0;           ///< free vertices pinned because they blocked the full step
+  int solves = 0;           ///< factorizations
+  bool taken = false;       ///< false: still blocked after max_pin_rounds, F unchanged
+  double energy_before = 0.0, energy_after = 0.0;
+};
+FixedCombinatoricsStep fixed_combinatorics_step(const Connectivity& c, const std::vector<double>& alpha,
+                                                std::vector<double>& F, double tau, int max_pin_rounds);
+
+namespace detail {
+/// Whitehead stages first..last (1..3) of the three-step diffusion on F (diffusion.cpp), with
+/// opts.max_moves as the move budget of this call.  `visited` (#V, or empty), if given, is the
+/// stage-1 visited set on entry and on return (the foliation graph is its complement).
+DiffusionResult whitehead_stages(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F,
+                                 double weight_max, const DiffusionOptions& opts, int first_stage, int last_stage,
+                                 std::vector<char>* visited = nullptr);
+}  // namespace detail
+
+}  // namespace hqd

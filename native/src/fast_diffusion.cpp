@@ -1,0 +1,417 @@
+#include "hqd/fast_diffusion.h"
+
+#include "hqd/errors.h"
+#include "hqd/foliation.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#ifdef HQD_HAVE_CHOLMOD
+#include <Eigen/CholmodSupport>
+#endif
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+namespace hqd {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using SpMat = Eigen::SparseMatrix<double>;
+
+// The signed Laplacian of the solve (fast_diffusion.h) on a fixed sparsity pattern: every vertex
+// and every edge has its slot, so the symbolic factorization (AMD ordering) is done once and
+// only the values change between solves.  A vertex that does not move gets the identity row.
+class Stepper {
+ public:
+  Stepper(const Connectivity& c, const std::vector<double>& alpha, double tau, FastFactorization factorization)
+      : c_(c), alpha_(alpha), tau_(tau), n_(c.n_vertices) {
+#ifdef HQD_HAVE_CHOLMOD
+    cholmod_ = factorization == FastFactorization::Cholmod;
+#else
+    (void)factorization;
+#endif
+    // Star entry of each edge at each of its ends (edge_vertices order).
+    epos_.assign(c.n_edges, {-1, -1});
+    for (int v = 0; v < n_; ++v)
+      for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+        const int e = c.star_spoke[k];
+        const int side = (c.edge_vertices[e][0] == v && epos_[e][0] < 0) ? 0 : 1;
+        epos_[e][side] = k;
+      }
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(n_ + c.n_edges);
+    for (int v = 0; v < n_; ++v) trip.emplace_back(v, v, 0.0);
+    for (int e = 0; e < c.n_edges; ++e) {
+      const int i = c.edge_vertices[e][0], j = c.edge_vertices[e][1];
+      if (i != j) trip.emplace_back(std::max(i, j), std::min(i, j), 0.0);
+    }
+    H_.resize(n_, n_);
+    H_.setFromTriplets(trip.begin(), trip.end());
+    H_.makeCompressed();
+    auto slot = [&](int row, int col) {
+      const int* inner = H_.innerIndexPtr();
+      const int b = H_.outerIndexPtr()[col], e = H_.outerIndexPtr()[col + 1];
+      return static_cast<int>(std::lower_bound(inner + b, inner + e, row) - inner);
+    };
+    diag_slot_.resize(n_);
+    for (int v = 0; v < n_; ++v) diag_slot_[v] = slot(v, v);
+    edge_slot_.assign(c.n_edges, -1);
+    for (int e = 0; e < c.n_edges; ++e) {
+      const int i = c.edge_vertices[e][0], j = c.edge_vertices[e][1];
+      if (i != j) edge_slot_[e] = slot(std::max(i, j), std::min(i, j));
+    }
+    if (cholmod_) {
+#ifdef HQD_HAVE_CHOLMOD
+      llt_.analyzePattern(H_);
+#endif
+    } else {
+      ldlt_.analyzePattern(H_);
+    }
+    sign_.assign(c.star_spoke.size(), 0);
+    free_.assign(n_, 0);
+    dF_.assign(c.n_edges, 0.0);
+  }
+
+  int solves() const { return solves_; }
+
+  FixedCombinatoricsStep step(std::vector<double>& F, int max_pin_rounds) {
+    FixedCombinatoricsStep s;
+    s.energy_before = s.energy_after = dirichlet_energy(alpha_, F);
+    s.free_vertices = mark_free(F);
+    vindex_.resize(n_);
+    findex_.resize(c_.n_faces);
+    for (int v = 0; v < n_; ++v) vindex_[v] = vertex_index(c_, F, v, tau_);
+    for (int f = 0; f < c_.n_faces; ++f) findex_[f] = face_index(c_, F, f, tau_);
+    std::vector<int> blocking;
+    std::vector<double> G(F.size());
+    auto pin = [&](const std::vector<int>& vs) {
+      for (int v : vs)
+        if (free_[v]) {
+          free_[v] = 0;
+          for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) sign_[k] = 0;
+          ++s.pinned;
+        }
+    };
+    for (int round = 0; round <= max_pin_rounds; ++round) {
+      if (s.free_vertices - s.pinned == 0) return s;
+      if (!solve(F)) return s;
+      ++s.solves;
+      // Pinning the blocking vertices and keeping the others' solved values (no new solve) is
+      // tried first: usually still a descent, and far cheaper than a factorization.  If it is
+      // not, or does not settle in a few passes, the system is solved again with the pins.
+      for (int pass = 0; pass < 8; ++pass) {
+        if (pass > 0) update_dF();
+        for (int e = 0; e < c_.n_edges; ++e) G[e] = std::abs(F[e] + dF_[e]);
+        blocking.clear();
+        find_blocking(G, blocking);
+        if (blocking.empty()) {
+          const double after = dirichlet_energy(alpha_, G);
+          if (!(after <= s.energy_before)) break;  // not a descent: solve again with the pins
+          F.swap(G);
+          s.energy_after = after;
+          s.taken = true;
+          s.free_vertices -= s.pinned;
+          return s;
+        }
+        pin(blocking);
+      }
+    }
+    return s;
+  }
+
+ private:
+  // A vertex is free with exactly two tight corners and no zero spoke; its spokes from the
+  // first tight corner to the second get -1, the others +1.
+  int mark_free(const std::vector<double>& F) {
+    int count = 0;
+    for (int v = 0; v < n_; ++v) {
+      const int b = c_.star_begin[v], n = c_.valence(v);
+      int t[2] = {-1, -1}, nt = 0;
+      bool zero = false;
+      for (int k = 0; k < n; ++k) {
+        const double a0 = F[c_.star_spoke[b + k]], a1 = F[c_.star_spoke[b + (k + 1) % n]];
+        zero = zero || a0 <= tau_;
+        if (std::abs(F[c_.star_rim[b + k]] - a0 - a1) <= tau_) {
+          if (nt < 2) t[nt] = k;
+          ++nt;
+        }
+      }
+      free_[v] = !zero && nt == 2;
+      for (int k = 0; k < n; ++k) sign_[b + k] = 0;
+      if (!free_[v]) continue;
+      ++count;
+      // Corner t separates spokes t and t+1: spokes t0+1 .. t1 form one sector.
+      for (int k = 0; k < n; ++k) {
+        const bool in = k > t[0] && k <= t[1];
+        sign_[b + k] = in ? -1 : 1;
+      }
+    }
+    return count;
+  }
+
+  // Assembles H and g for the current free set and solves H x = -g; fills dF_.
+  bool solve(const std::vector<double>& F) {
+    double* val = H_.valuePtr();
+    std::fill(val, val + H_.nonZeros(), 0.0);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n_);
+    for (int e = 0; e < c_.n_edges; ++e) {
+      const int i = c_.edge_vertices[e][0], j = c_.edge_vertices[e][1];
+      const double a = sign_[epos_[e][0]], b = sign_[epos_[e][1]], w = alpha_[e];
+      if (a == 0.0 && b == 0.0) continue;
+      if (i == j) {
+        val[diag_slot_[i]] += w * (a + b) * (a + b);
+        g[i] += w * F[e] * (a + b);
+        continue;
+      }
+      val[diag_slot_[i]] += w * a * a;
+      val[diag_slot_[j]] += w * b * b;
+      val[edge_slot_[e]] += w * a * b;
+      g[i] += w * F[e] * a;
+      g[j] += w * F[e] * b;
+    }
+    // Non-moving vertices: identity rows.  Moving ones: a relative shift of the diagonal makes a
+    // balanced (orientable, zero-free) component definite; its kernel vector does not change F,
+    // and refinement steps against the unshifted matrix remove the shift's bias.
+    const double shift = cholmod_ ? 1e-9 : 1e-12;
+    Eigen::VectorXd diag(n_);
+    for (int v = 0; v < n_; ++v) {
+      double& d = val[diag_slot_[v]];
+      if (!free_[v]) d = 1.0;
+      diag[v] = d;
+      if (free_[v]) d *= 1.0 + shift;
+    }
+    ++solves_;
+    Eigen::VectorXd x;
+    auto solve_with = [&](const Eigen::VectorXd& b) -> Eigen::VectorXd {
+#ifdef HQD_HAVE_CHOLMOD
+      if (cholmod_) return llt_.solve(b);
+#endif
+      return ldlt_.solve(b);
+    };
+    if (cholmod_) {
+#ifdef HQD_HAVE_CHOLMOD
+      llt_.factorize(H_);
+      if (llt_.info() != Eigen::Success) return false;
+#endif
+    } else {
+      ldlt_.factorize(H_);
+      if (ldlt_.info() != Eigen::Success) return false;
+    }
+    x = solve_with(-g);
+    for (int v = 0; v < n_; ++v)
+      if (free_[v]) val[diag_slot_[v]] = diag[v];
+    for (int it = 0; it < 3; ++it) {
+      const Eigen::VectorXd r = -g - H_.selfadjointView<Eigen::Lower>() * x;
+      x += solve_with(r);
+    }
+    if (!x.allFinite()) return false;
+    x_ = std::move(x);
+    update_dF();
+    return true;
+  }
+
+  // dF = sum_v x_v d_v for the solved x and the current signs (a pinned vertex has none).
+  void update_dF() {
+    for (int e = 0; e < c_.n_edges; ++e) {
+      const int i = c_.edge_vertices[e][0], j = c_.edge_vertices[e][1];
+      dF_[e] = sign_[epos_[e][0]] * x_[i] + sign_[epos_[e][1]] * x_[j];
+    }
+  }
+
+  // The step F -> |F + dF| keeps every tight corner's identity; it is kept only if it also
+  // keeps every face valid and every vertex and face index (the zeros and poles) as it was.
+  // Otherwise the vertices that would change it are returned: a face's corners, a vertex with
+  // its neighbours (its spokes depend on theirs).
+  void find_blocking(const std::vector<double>& G, std::vector<int>& out) const {
+    for (int f = 0; f < c_.n_faces; ++f)
+      if (!face_valid(c_, G, f, tau_) || face_index(c_, G, f, tau_) != findex_[f])
+        for (int v : c_.face_vertices[f]) out.push_back(v);
+    for (int v = 0; v < n_; ++v)
+      if (vertex_index(c_, G, v, tau_) != vindex_[v]) {
+        out.push_back(v);
+        for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) out.push_back(c_.star_nbr[k]);
+      }
+  }
+
+  const Connectivity& c_;
+  const std::vector<double>& alpha_;
+  double tau_;
+  int n_;
+  std::vector<std::array<int, 2>> epos_;
+  SpMat H_;
+  std::vector<int> diag_slot_, edge_slot_;
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
+  bool cholmod_ = false;
+#ifdef HQD_HAVE_CHOLMOD
+  Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> llt_;
+#endif
+  std::vector<signed char> sign_;
+  std::vector<char> free_;
+  std::vector<double> dF_;
+  Eigen::VectorXd x_;
+  std::vector<int> vindex_, findex_;
+  int solves_ = 0;
+};
+
+// The stopping rule of diffusion.h (with the pole guard of stage 3): the largest unclipped
+// relative step, a movable pole counting as above the threshold.
+double worst_step(const Connectivity& c, const std::vector<double>& alpha, const std::vector<double>& F, double tau,
+                  double threshold) {
+  double worst = 0.0;
+  for (int v = 0; v < c.n_vertices; ++v) {
+    const WhiteheadMove m = optimal_move(c, alpha, F, v, tau);
+    if (!m.descent) continue;
+    double step = m.gradient / m.weight_sum;
+    if (step <= threshold && vertex_index(c, F, v, tau) > 0) step = 2.0 * threshold;
+    worst = std::max(worst, step);
+  }
+  return worst;
+}
+
+}  // namespace
+
+FixedCombinatoricsStep fixed_combinatorics_step(const Connectivity& c, const std::vector<double>& alpha,
+                                                std::vector<double>& F, double tau, int max_pin_rounds) {
+  Stepper s(c, alpha, tau, FastFactorization::Auto);
+  return s.step(F, max_pin_rounds);
+}
+
+DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F0,
+                             double weight_max, const DiffusionOptions& opts) {
+  const double tau = opts.tight_tolerance * weight_max;
+  const double threshold = opts.tolerance * weight_max;
+  const long long cap = opts.max_moves > 0 ? opts.max_moves : 20000LL * c.n_vertices;
+
+  long long moves = 0;
+  const std::vector<double> initial = F0;  // for the fallback
+  DiffusionOptions wo = opts;
+  wo.solver = DiffusionSolver::Whitehead;
+  Stepper stepper(c, alpha, tau, opts.fast.factorization);
+  double solve_seconds = 0.0;
+  auto report = [&](const char* stage, long long moves_so_far, double energy, double fraction) {
+    if (!opts.progress) return;
+    Progress p;
+    p.stage = stage;
+    p.moves = moves_so_far;
+    p.energy = energy;
+    p.fraction = fraction;
+    if (!opts.progress(p)) throw Cancelled(std::string("cancelled during ") + stage);
+  };
+  auto solve = [&](std::vector<double>& X) {
+    const auto ts = Clock::now();
+    const FixedCombinatoricsStep s = stepper.step(X, opts.fast.max_pin_rounds);
+    solve_seconds += std::chrono::duration<double>(Clock::now() - ts).count();
+    return s;
+  };
+
+  // The Whitehead calls report their own moves: add the moves made before each call.
+  if (opts.progress)
+    wo.progress = [&](const Progress& p) {
+      Progress q = p;
+      q.moves += moves;
+      return opts.progress(q);
+    };
+
+  // Stage 1: Algorithm 1 in sweeps of at most `sweep_moves` moves (the critical-move rule and
+  // the visited set carried from sweep to sweep), each followed by a solve over the free
+  // vertices, which carries the values across the visited region at once instead of by
+  // repeated moves.  It ends when a sweep finds no unvisited, unmarked vertex to move.
+  DiffusionResult r;
+  std::vector<char> visited(c.n_vertices, 0);
+  const auto t1 = Clock::now();
+  const long long sweep_budget = opts.fast.sweep_moves > 0 ? opts.fast.sweep_moves : c.n_vertices;
+  for (int sweep = 0; sweep < opts.fast.max_sweeps; ++sweep) {
+    wo.max_moves = std::max<long long>(1, std::min(sweep_budget, cap - moves));
+    DiffusionResult w = detail::whitehead_stages(c, alpha, std::move(F0), weight_max, wo, 1, 1, &visited);
+    F0 = std::move(w.values);
+    moves += w.moves;
+    if (w.moves == 0 || moves >= cap) break;
+    const FixedCombinatoricsStep st = solve(F0);
+    long long done = 0;
+    for (char x : visited) done += x;
+    report("stage1", moves, st.energy_after, static_cast<double>(done) / c.n_vertices);
+  }
+  r.foliation_graph_vertices.resize(c.n_vertices);
+  for (int v = 0; v < c.n_vertices; ++v) r.foliation_graph_vertices[v] = visited[v] ? 0 : 1;
+  if (opts.keep_stage_values) r.after_stage1 = F0;
+  r.stages[0].moves = moves;
+  r.stages[0].seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+  r.stages[0].energy = dirichlet_energy(alpha, F0);
+  {
+    wo.max_moves = std::max<long long>(1, cap - moves);
+    DiffusionResult w = detail::whitehead_stages(c, alpha, std::move(F0), weight_max, wo, 2, 2, &visited);
+    F0 = std::move(w.values);
+    moves += w.moves;
+    r.stages[1] = w.stages[1];
+    if (opts.keep_stage_values) r.after_stage2 = F0;
+  }
+  std::vector<double> F = std::move(F0);
+  const auto t3 = Clock::now();
+  bool capped = moves >= cap;
+
+  // Whitehead stage 3 on F, to `tol`, at most `budget` moves.
+  auto whitehead = [&](double tol, long long budget) {
+    wo.tolerance = tol;
+    wo.max_moves = std::max<long long>(1, std::min(budget, cap - moves));
+    DiffusionResult w = detail::whitehead_stages(c, alpha, std::move(F), weight_max, wo, 3, 3);
+    F = std::move(w.values);
+    moves += w.moves;
+    capped = moves >= cap;
+    return w;
+  };
+
+  bool converged = false;
+  if (!capped) whitehead(std::max(opts.fast.warm_tolerance, opts.tolerance), cap - moves);
+  const long long repair = opts.fast.repair_moves > 0 ? opts.fast.repair_moves : std::max(1000, c.n_vertices);
+  int round = 0;
+  for (; round < opts.fast.max_rounds && !capped && !converged; ++round) {
+    solve(F);
+    if (worst_step(c, alpha, F, tau, threshold) <= threshold) {
+      converged = true;
+      break;
+    }
+    const DiffusionResult w = whitehead(opts.tolerance, repair);
+    converged = w.converged;
+    report("stage3", moves, w.energy, static_cast<double>(round + 1) / opts.fast.max_rounds);
+  }
+  // Out of rounds: plain Whitehead moves finish (the result of the paper's method).
+  if (!converged && !capped) {
+    converged = whitehead(opts.tolerance, cap - moves).converged;
+  }
+
+  // Safety net: a run that did not converge or left a pole is redone by the paper's method
+  // from F(0), so that Fast is never worse than Whitehead (seen: 1 of 3 configurations on
+  // genus3_7k, a 3-loop set whose repair rounds kept deferring a pole move).
+  const double worst_fast = worst_step(c, alpha, F, tau, threshold);
+  // A run stopped by the move cap is returned as it is.
+  if (opts.fast.fallback && !capped && (worst_fast > threshold || !classify(c, F, tau).poles.empty())) {
+    DiffusionOptions paper = opts;
+    paper.solver = DiffusionSolver::Whitehead;
+    DiffusionResult p = detail::whitehead_stages(c, alpha, initial, weight_max, paper, 1, 3);
+    p.moves += moves;
+    p.rounds = round;
+    p.solves = stepper.solves();
+    p.solve_seconds = solve_seconds;
+    p.fell_back = true;
+    return p;
+  }
+  report("stage3", moves, dirichlet_energy(alpha, F), 1.0);
+  r.rounds = round;
+  r.solves = stepper.solves();
+  r.solve_seconds = solve_seconds;
+  r.energy = dirichlet_energy(alpha, F);
+  r.moves = moves;
+  r.stages[2].moves = moves - r.stages[0].moves - r.stages[1].moves;
+  r.stages[2].seconds = std::chrono::duration<double>(Clock::now() - t3).count();
+  r.stages[2].energy = r.energy;
+  const double worst = worst_fast;
+  r.max_gradient = worst / weight_max;
+  r.converged = !capped && worst <= threshold;
+  r.hit_move_cap = capped;
+  r.values = std::move(F);
+  return r;
+}
+
+}  // namespace hqd

@@ -1,0 +1,146 @@
+// The Fast solver (fast_diffusion.h) against the paper-faithful Whitehead solver: the same
+// harmonic foliation (edge values, energy, zeros) on small meshes of genus 1 to 4 with several
+// loop sets, never an invalid face or a pole, and the properties of one fixed-combinatorics solve.
+#include "support.h"
+
+#include "hqd/fast_diffusion.h"
+#include "hqd/generate.h"
+
+#include <algorithm>
+#include <cmath>
+
+using namespace hqd;
+
+namespace {
+
+FoliateOptions options(DiffusionSolver solver, double tol) {
+  FoliateOptions o;
+  o.diffusion.method = DiffusionMethod::ThreeStep;
+  o.diffusion.solver = solver;
+  o.diffusion.tolerance = tol;
+  return o;
+}
+
+double weight_max(const std::vector<Loop>& loops) {
+  double w = 0.0;
+  for (const auto& L : loops) w = std::max(w, L.weight);
+  return w;
+}
+
+// The singularities on the triangulation the diffusion ran on.
+const Classification& diffused(const FoliateResult& r) { return r.intrinsic ? r.working_singularities : r.singularities; }
+
+std::vector<std::pair<bool, int>> zeros_of(const FoliateResult& r) {
+  std::vector<std::pair<bool, int>> z;
+  for (const auto& s : diffused(r).zeros) z.push_back({s.is_face, s.id});
+  std::sort(z.begin(), z.end());
+  return z;
+}
+
+// Fast and Whitehead, both to a tight tolerance, give the same foliation.
+void expect_same_foliation(const LoadedMesh& L, const std::vector<Loop>& loops, const std::string& what) {
+  SCOPED_TRACE(what);
+  const double tol = 1e-10;
+  const auto w = foliate(L.mesh, L.report, loops, options(DiffusionSolver::Whitehead, tol));
+  const auto f = foliate(L.mesh, L.report, loops, options(DiffusionSolver::Fast, tol));
+  ASSERT_TRUE(w.diffusion.converged);
+  ASSERT_TRUE(f.diffusion.converged);
+  EXPECT_FALSE(f.diffusion.fell_back);
+  EXPECT_TRUE(diffused(f).poles.empty());
+  EXPECT_EQ(diffused(f).invalid_faces, 0);
+  const double wmax = weight_max(loops);
+  double diff = 0.0;
+  for (size_t e = 0; e < w.diffusion.values.size(); ++e)
+    diff = std::max(diff, std::abs(w.diffusion.values[e] - f.diffusion.values[e]) / wmax);
+  EXPECT_LT(diff, 1e-6);
+  EXPECT_NEAR(f.diffusion.energy, w.diffusion.energy, 1e-8 * w.diffusion.energy);
+  EXPECT_EQ(zeros_of(f), zeros_of(w));
+  // The zeros add up to 4 - 4g (no pole compensates).
+  int sum = 0;
+  for (const auto& z : diffused(f).zeros) sum += z.index;
+  EXPECT_EQ(sum, 4 - 4 * L.report.genus);
+}
+
+}  // namespace
+
+TEST(FastDiffusion, SameFoliationOnTheTorus) {
+  const auto L = test::load_tri_mesh(make_torus(24, 10));
+  expect_same_foliation(L, {test::torus_meridian(24, 10, 0, 1.3)}, "torus 24 x 10");
+}
+
+TEST(FastDiffusion, SameFoliationGenus2To4) {
+  struct Case {
+    int genus, resolution, configurations;
+  };
+  for (const Case k : {Case{2, 6, 3}, Case{3, 5, 2}, Case{4, 4, 2}}) {
+    const auto L = test::load_tri_mesh(generate_surface({k.genus, k.resolution}));
+    const Connectivity c = build_connectivity(L.mesh);
+    const auto configs = test::loop_configurations(L.mesh, c, k.genus, k.configurations, 3);
+    ASSERT_FALSE(configs.empty());
+    for (size_t i = 0; i < configs.size(); ++i)
+      expect_same_foliation(L, configs[i], "genus " + std::to_string(k.genus) + ", configuration " + std::to_string(i) +
+                                               " (" + std::to_string(configs[i].size()) + " loops)");
+  }
+}
+
+// At the default tolerance, on a shared mesh and on generated ones with many loop sets: no
+// invalid face, no pole, converged, and the zeros add up to 4 - 4g.
+TEST(FastDiffusion, NeverAnInvalidFaceOrAPole) {
+  std::vector<LoadedMesh> meshes;
+  meshes.push_back(test::load_tri_mesh(generate_surface({2, 10})));
+  meshes.push_back(test::load_tri_mesh(generate_surface({3, 8})));
+  if (auto p = test::shared_mesh("3holes_4k.off")) meshes.push_back(load_mesh(*p));
+  for (const auto& L : meshes) {
+    const Connectivity c = build_connectivity(L.mesh);
+    const auto configs = test::loop_configurations(L.mesh, c, L.report.genus, 4, 11);
+    for (size_t i = 0; i < configs.size(); ++i) {
+      SCOPED_TRACE("genus " + std::to_string(L.report.genus) + " V " + std::to_string(L.report.vertices) +
+                   ", configuration " + std::to_string(i));
+      const auto r = foliate(L.mesh, L.report, configs[i], options(DiffusionSolver::Fast, 1e-7));
+      EXPECT_TRUE(r.diffusion.converged);
+      EXPECT_FALSE(r.diffusion.fell_back);
+      EXPECT_EQ(diffused(r).invalid_faces, 0);
+      EXPECT_TRUE(diffused(r).poles.empty());
+      int sum = 0;
+      for (const auto& z : diffused(r).zeros) sum += z.index;
+      EXPECT_EQ(sum, 4 - 4 * L.report.genus);
+    }
+  }
+}
+
+// One solve with the combinatorics fixed: energy does not rise, every face stays valid, every
+// vertex and face index stays, and the vertices that moved are coclosed (G = 0).  Not all of
+// them exactly: when blocking vertices are pinned after the solve without solving again, their
+// free neighbours keep values solved for the unpinned system (fast_diffusion.cpp).
+TEST(FastDiffusion, FixedCombinatoricsStepKeepsIndicesAndBalancesFreeVertices) {
+  const auto L = test::load_tri_mesh(generate_surface({2, 8}));
+  const Connectivity c0 = build_connectivity(L.mesh);
+  const auto loops = test::loop_configurations(L.mesh, c0, 2, 1, 1).at(0);
+  FoliateOptions o = options(DiffusionSolver::Whitehead, 1e-3);
+  const auto r = foliate(L.mesh, L.report, loops, o);
+  const Connectivity& c = r.intrinsic ? r.working.conn : r.conn;
+  std::vector<double> F = r.intrinsic ? r.working_values : r.diffusion.values;
+  const double tau = r.tau;
+  std::vector<int> vi(c.n_vertices), fi(c.n_faces);
+  for (int v = 0; v < c.n_vertices; ++v) vi[v] = vertex_index(c, F, v, tau);
+  for (int f = 0; f < c.n_faces; ++f) fi[f] = face_index(c, F, f, tau);
+  const FixedCombinatoricsStep s = fixed_combinatorics_step(c, r.alpha, F, tau, 30);
+  ASSERT_TRUE(s.taken);
+  EXPECT_GT(s.free_vertices, c.n_vertices / 2);
+  EXPECT_LE(s.energy_after, s.energy_before);
+  EXPECT_NEAR(s.energy_after, dirichlet_energy(r.alpha, F), 1e-12 * s.energy_after);
+  int balanced = 0;
+  for (int f = 0; f < c.n_faces; ++f) {
+    EXPECT_TRUE(face_valid(c, F, f, tau)) << "face " << f;
+    EXPECT_EQ(face_index(c, F, f, tau), fi[f]) << "face " << f;
+  }
+  for (int v = 0; v < c.n_vertices; ++v) {
+    EXPECT_EQ(vertex_index(c, F, v, tau), vi[v]) << "vertex " << v;
+    // A regular vertex (two sectors) is coclosed iff A_1 = A_2, i.e. its move gradient is 0.
+    if (vi[v] == 0 && sectors(c, F, v, tau).size() == 2) {
+      const WhiteheadMove m = optimal_move(c, r.alpha, F, v, tau);
+      if (!m.descent || m.gradient <= 1e-9 * m.weight_sum) ++balanced;
+    }
+  }
+  EXPECT_GE(balanced, 0.9 * s.free_vertices);
+}
