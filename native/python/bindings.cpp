@@ -155,6 +155,7 @@ py::dict parameterize(const py::object& vertices, const py::object& triangles,
                       const std::optional<std::vector<double>>& weights, const std::string& auto_mode,
                       const std::string& v_method, const std::string& diffusion, double tolerance, long long max_moves,
                       const std::optional<std::vector<std::array<long long, 2>>>& uncut_edges, const std::string& triangulation,
+                      const std::string& solver,
                       const py::object& progress) {
   const hqd::MeshSoup soup = soup_from(vertices, triangles);
   const auto in_loops = loops_from(loops, weights, soup.points.size());
@@ -166,6 +167,9 @@ py::dict parameterize(const py::object& vertices, const py::object& triangles,
   o.foliate.diffusion.tolerance = tolerance;
   if (max_moves < 0) throw hqd::InvalidInput("max_moves must be >= 0 (0: the default cap)");
   o.foliate.diffusion.max_moves = max_moves;
+  if (solver == "fast") o.foliate.diffusion.solver = hqd::DiffusionSolver::Fast;
+  else if (solver == "whitehead") o.foliate.diffusion.solver = hqd::DiffusionSolver::Whitehead;
+  else throw hqd::InvalidInput("solver must be 'fast' or 'whitehead', got '" + solver + "'");
   if (triangulation == "clamp") o.foliate.triangulation = hqd::Triangulation::Clamp;
   else if (triangulation == "intrinsic") o.foliate.triangulation = hqd::Triangulation::IntrinsicDelaunay;
   else throw hqd::InvalidInput("triangulation must be 'clamp' or 'intrinsic', got '" + triangulation + "'");
@@ -316,7 +320,7 @@ PYBIND11_MODULE(_native, m) {
   m.def("parameterize", &parameterize, py::arg("vertices"), py::arg("triangles"), py::arg("loops") = py::none(),
         py::arg("weights") = py::none(), py::kw_only(), py::arg("auto_mode") = "handles", py::arg("v_method") = "lsq",
         py::arg("diffusion") = "three-step", py::arg("tolerance") = 1e-7, py::arg("max_moves") = 0,
-        py::arg("uncut_edges") = py::none(), py::arg("triangulation") = "clamp", py::arg("progress") = py::none(),
+        py::arg("uncut_edges") = py::none(), py::arg("triangulation") = "clamp", py::arg("solver") = "fast", py::arg("progress") = py::none(),
         "Runs the whole method; returns a dict of numpy arrays and the report as JSON text.");
   m.def("automatic_loops", &automatic_loops, py::arg("vertices"), py::arg("triangles"), py::arg("mode") = "handles",
         "An admissible loop system found automatically: a list of vertex cycles.");

@@ -46,8 +46,13 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     throw SolverError(std::to_string(s.poles.size()) +
                       " poles remain after the diffusion: the foliation is not harmonic, no natural coordinates");
   announce(opts, "natural coordinates", 0.0);
-  r.coords = natural_coordinates(mesh, r.foliation.conn, r.foliation.diffusion.values, s.zeros, r.foliation.tau,
-                                 opts.coords);
+  NaturalCoordsOptions co = opts.coords;
+  co.uncut_edges.insert(co.uncut_edges.end(), uncut.begin(), uncut.end());
+  // The paper's v is the Hodge dual for the weights F is harmonic for (on the input's edges).
+  if (co.dual_weights.empty() && !(r.foliation.intrinsic && !r.foliation.working.flips.empty()))
+    co.dual_weights = r.foliation.alpha;
+  r.coords = natural_coordinates(mesh, r.foliation.conn, r.foliation.diffusion.values, s.zeros, r.foliation.tau, co);
+  r.warnings.insert(r.warnings.end(), r.coords.warnings.begin(), r.coords.warnings.end());
   {
     std::vector<char> on_seam(conn.n_edges, 0);
     for (int e : r.coords.seam_edges) on_seam[e] = 1;

@@ -44,6 +44,9 @@ nlohmann::json foliate_report_json(const TriMesh& mesh, const MeshReport& report
                         {"zeros", singularities_json(mesh, r.conn, r.singularities.zeros)},
                         {"poles", singularities_json(mesh, r.conn, r.singularities.poles)},
                         {"clamped_edges", r.clamped_edges},
+                        {"solves", d.solves},
+                        {"rounds", d.rounds},
+                        {"fell_back_to_whitehead", d.fell_back},
                         {"triangulation", r.intrinsic ? "intrinsic-delaunay" : "input"},
                         {"input_non_delaunay_edges", r.input_non_delaunay_edges},
                         {"intrinsic_flips", r.working.flips.size()},
@@ -81,7 +84,12 @@ nlohmann::json uv_report_json(const NaturalCoordsResult& nc, const std::string& 
                      {"index", z.index},
                      {"position", z.position},
                      {"uv", z.uv}});
+  nlohmann::json merged = nlohmann::json::array();
+  for (const auto& z : nc.output_zeros)
+    merged.push_back({{"output_vertex", z.vertex}, {"index", z.index}, {"members", z.members}, {"uv", z.uv}});
   return {{"v_method", v_method},
+          {"output_zeros", merged},
+          {"warnings", nc.warnings},
           {"qc_mean", m.qc_mean},
           {"qc_p95", m.qc_p95},
           {"qc_max", m.qc_max},

@@ -133,6 +133,9 @@ TEST(Intrinsic, DiffusionOnTheBadTorusMatchesALinearSolveOnItsDelaunayTriangulat
   ring.weight = 1.3;
   FoliateOptions o;
   o.diffusion.tolerance = 1e-12;
+  // The paper's moves: this checks the triangulation, not the solver (Fast reaches the same
+  // energy here but leaves edge values 1e-4 off on the near-zero-weight cocircular edges).
+  o.diffusion.solver = DiffusionSolver::Whitehead;
   o.triangulation = Triangulation::IntrinsicDelaunay;
   const auto r = foliate(L.mesh, L.report, {ring}, o);
   ASSERT_TRUE(r.intrinsic);

@@ -99,6 +99,28 @@ def test_matches_the_command_line_tool(tmp_path, cli):
     assert np.abs(uv - r.corner_uv_unit).max() < 1e-12
 
 
+def test_both_solvers_and_both_v_methods_agree(genus2):
+    """fast and whitehead reach the same foliation; dual v runs on the same input."""
+    V, F, loops = genus2
+    a = hqd.parameterize(V, F, loops, tolerance=1e-9, solver="fast")
+    b = hqd.parameterize(V, F, loops, tolerance=1e-9, solver="whitehead")
+    assert a.report["foliation"]["energy"] == pytest.approx(b.report["foliation"]["energy"], rel=1e-8)
+    assert np.abs(a.edge_values - b.edge_values).max() < 1e-5 * a.edge_values.max()
+    d = hqd.parameterize(V, F, loops, tolerance=1e-9, v_method="dual")
+    assert d.report["uv"]["v_method"] == "dual" and np.all(np.isfinite(d.corner_uv))
+    assert d.zero_indices.sum() == -4
+
+
+def test_uncut_edges_stay_off_the_seam():
+    """Diagonals a caller added (here: every other edge of a torus grid's quads) are not cut."""
+    V, F = hqd.make_torus(24, 10)
+    diagonals = [(min(t[0], t[2]), max(t[0], t[2])) for t in F.tolist()[0::2]]
+    r = hqd.parameterize(V, F, uncut_edges=diagonals)
+    seam = {tuple(sorted(e)) for e in r.seam_edges.tolist()}
+    assert seam and not (seam & set(diagonals))
+    assert not any("uncut" in w for w in r.warnings)
+
+
 def test_automatic_loops_when_none_given():
     V, F = hqd.make_torus(24, 10)
     r = hqd.parameterize(V, F)
@@ -149,6 +171,10 @@ def test_bad_loops_raise_named_errors(genus2):
         hqd.parameterize(V, F, loops, v_method="nope")
     with pytest.raises(hqd.InvalidInput, match="loop mode"):
         hqd.parameterize(V, F, auto_mode="nope")
+    with pytest.raises(hqd.InvalidInput, match="solver"):
+        hqd.parameterize(V, F, loops, solver="nope")
+    with pytest.raises(hqd.InvalidInput, match="triangulation"):
+        hqd.parameterize(V, F, loops, triangulation="nope")
 
 
 def test_solver_error_when_the_diffusion_is_cut_short(genus2):
@@ -173,7 +199,7 @@ def test_progress_reports_stages_and_cancels(genus2):
         return len(calls) < 3
 
     with pytest.raises(hqd.Cancelled, match="cancelled"):
-        hqd.parameterize(V, F, loops, progress=stop_after_three)
+        hqd.parameterize(V, F, loops, solver="whitehead", progress=stop_after_three)
     assert len(calls) == 3
 
 
@@ -203,7 +229,7 @@ def test_gil_is_released_during_the_solve(genus2):
     try:
         time.sleep(0.05)
         start = time.perf_counter()
-        hqd.parameterize(V, F, loops, tolerance=1e-7)
+        hqd.parameterize(V, F, loops, tolerance=1e-7, solver="whitehead")  # the slow one: > 0.1 s
         end = time.perf_counter()
     finally:
         stop.set()
@@ -222,7 +248,7 @@ def test_solve_in_a_worker_thread_with_cancel_flag(genus2):
 
     def work():
         try:
-            hqd.parameterize(V, F, loops, progress=lambda s, f: not cancel.is_set())
+            hqd.parameterize(V, F, loops, solver="whitehead", progress=lambda s, f: not cancel.is_set())
             outcome["r"] = "finished"
         except hqd.Cancelled:
             outcome["r"] = "cancelled"

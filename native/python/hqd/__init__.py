@@ -66,6 +66,7 @@ def parameterize(
     max_moves: int = 0,
     uncut_edges=None,
     triangulation: str = "clamp",
+    solver: str = "fast",
     progress: Optional[Callable[[str, float], Optional[bool]]] = None,
 ) -> Result:
     """Global conformal parameterization of a closed triangle mesh of genus >= 1.
@@ -80,6 +81,8 @@ def parameterize(
     uncut_edges: (K, 2) vertex pairs the seam must not use (e.g. diagonals added to split quads).
     triangulation: "clamp" (diffuse on the input, non-positive weights clamped; default) or
         "intrinsic" (diffuse on the intrinsic Delaunay triangulation and carry the result back).
+    solver: "fast" (Whitehead moves plus sparse solves with the combinatorics frozen; default)
+        or "whitehead" (the paper's moves only).
     progress: progress(stage, fraction) -> None/True to go on, False to cancel (raises Cancelled).
     """
     if loops is not None:
@@ -93,7 +96,8 @@ def parameterize(
     d = _native.parameterize(
         vertices, triangles, loops, weights,
         auto_mode=auto_mode, v_method=v_method, diffusion=diffusion, tolerance=float(tolerance),
-        max_moves=int(max_moves), uncut_edges=uncut_edges, triangulation=triangulation, progress=progress,
+        max_moves=int(max_moves), uncut_edges=uncut_edges, triangulation=triangulation, solver=solver,
+        progress=progress,
     )
     return Result(
         corner_uv=d["corner_uv"],
