@@ -4,7 +4,8 @@
 //   bench_diffusion robustness [--configs N] [--tol T] [--cap MOVES] MESH...
 //   bench_diffusion compare [--configs N] [--tol T] [--cap MOVES] [--warm T] [--repair MOVES]
 //                           [--sweep MOVES] [--only whitehead|fast] [--cholmod] MESH...
-//   bench_diffusion series [--tol T] [--whitehead-up-to NV] MESH_OR_GENERATOR...
+//   bench_diffusion series [--tol T] [--whitehead-up-to NV] [--uv] MESH_OR_GENERATOR...
+//   (compare and series also take --fixed-zero-spokes: the first Fast rule, for comparison)
 //
 // A mesh argument is a file, or "gen:G:RES" for generate_surface({G, RES}).
 // `scaling` uses the first automatic loop of each mesh; it prints a Markdown table of vertices,
@@ -15,10 +16,12 @@
 // memory (ru_maxrss) is its own; it prints seconds, moves, solves, energy, the relative energy gap
 // to Whitehead, the largest edge difference (relative to the largest weight), whether the zeros
 // are the same vertices / faces, zeros, poles, invalid faces and peak memory.  `series` runs Fast
-// (and Whitehead up to NV vertices) on each mesh and fits seconds ~ n^p by least squares in log-log.
+// (and Whitehead up to NV vertices) on each mesh and fits seconds ~ n^p by least squares in log-log;
+// with --uv it also times natural_coordinates() on the result (loops to UVs = both).
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
+#include "hqd/natural_coords.h"
 #include "hqd/pipeline.h"
 
 #include <sys/resource.h>
@@ -129,6 +132,9 @@ struct Outcome {
   std::vector<std::pair<int, int>> zeros;  // (is_face, id) on the triangulation diffused on
   std::vector<double> values;              // on the triangulation diffused on
   double peak_mib = 0.0;
+  bool fell_back = false;      // Fast redone by Whitehead
+  double uv_seconds = -1.0;    // --uv: natural_coordinates() after foliate(); < 0 if not run
+  double qc_mean = 0.0;        // --uv
 };
 
 template <class T>
@@ -155,7 +161,7 @@ bool get(int fd, T* p, size_t n) {
   return true;
 }
 
-Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const FoliateOptions& o) {
+Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const FoliateOptions& o, bool uv = false) {
   int fds[2];
   if (::pipe(fds) != 0) throw SolverError("pipe failed");
   std::fflush(stdout);
@@ -166,12 +172,21 @@ Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const Fol
       const auto r = foliate(m.mesh, m.report, loops, o);
       const auto& sing = r.intrinsic ? r.working_singularities : r.singularities;
       const auto& vals = r.intrinsic ? r.working_values : r.diffusion.values;
-      const double d[4] = {r.seconds_total, r.diffusion.solve_seconds, r.diffusion.energy, 0.0};
-      const long long l[7] = {r.diffusion.moves, r.diffusion.solves, r.diffusion.rounds, r.diffusion.converged,
+      double uv_seconds = -1.0, qc_mean = 0.0;
+      if (uv && r.singularities.poles.empty()) {
+        // Loops to UVs: the natural coordinates as parameterize() runs them (the paper's dual
+        // weights are not needed for the default lsq v).
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto nc = natural_coordinates(m.mesh, r.conn, r.diffusion.values, r.singularities.zeros, r.tau);
+        uv_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        qc_mean = nc.metrics.qc_mean;
+      }
+      const double d[6] = {r.seconds_total, r.diffusion.solve_seconds, r.diffusion.energy, 0.0, uv_seconds, qc_mean};
+      const long long l[8] = {r.diffusion.moves, r.diffusion.solves, r.diffusion.rounds, r.diffusion.converged,
                               static_cast<long long>(sing.poles.size()), sing.invalid_faces,
-                              static_cast<long long>(sing.zeros.size())};
-      put(fds[1], d, 4);
-      put(fds[1], l, 7);
+                              static_cast<long long>(sing.zeros.size()), r.diffusion.fell_back};
+      put(fds[1], d, 6);
+      put(fds[1], l, 8);
       for (const auto& z : sing.zeros) {
         const int zz[2] = {z.is_face ? 1 : 0, z.id};
         put(fds[1], zz, 2);
@@ -188,9 +203,12 @@ Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const Fol
   }
   ::close(fds[1]);
   Outcome out;
-  double d[4];
-  long long l[7];
-  if (get(fds[0], d, 4) && get(fds[0], l, 7)) {
+  double d[6];
+  long long l[8];
+  if (get(fds[0], d, 6) && get(fds[0], l, 8)) {
+    out.uv_seconds = d[4];
+    out.qc_mean = d[5];
+    out.fell_back = l[7] != 0;
     out.seconds = d[0];
     out.solve_seconds = d[1];
     out.energy = d[2];
@@ -229,6 +247,8 @@ struct FastKnobs {
   long long sweep = -1;    // < 0: the default
   std::string only;        // "whitehead" or "fast": run one solver only (compare)
   FastFactorization factorization = FastFactorization::Auto;
+  bool fixed_zero_spokes = false;  // --fixed-zero-spokes: the first Fast rule (comparison)
+  bool uv = false;                 // --uv (series): also time the natural coordinates
 };
 
 FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap, const FastKnobs& k) {
@@ -241,6 +261,7 @@ FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap,
   if (k.repair >= 0) o.diffusion.fast.repair_moves = k.repair;
   if (k.sweep >= 0) o.diffusion.fast.sweep_moves = k.sweep;
   o.diffusion.fast.factorization = k.factorization;
+  o.diffusion.fast.move_zero_spoke_vertices = !k.fixed_zero_spokes;
   return o;
 }
 
@@ -282,8 +303,9 @@ int compare(const std::vector<std::string>& meshes, int n, double tol, long long
 }
 
 int series(const std::vector<std::string>& meshes, double tol, long long cap, int whitehead_up_to, const FastKnobs& k) {
-  std::printf("| mesh | genus | vertices | solver | seconds | moves | moves/vertex | solves | rounds | solve seconds | energy | zeros | poles | converged | peak MiB |\n");
-  std::printf("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n");
+  std::printf("| mesh | genus | vertices | solver | seconds | moves | moves/vertex | solves | rounds | solve seconds | energy | zeros | poles | converged | fell back | peak MiB |%s\n",
+              k.uv ? " UV seconds | loops to UVs | qc_mean |" : "");
+  std::printf("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|%s\n", k.uv ? "---:|---:|---:|" : "");
   std::vector<double> lx, ly;
   for (const auto& arg : meshes) {
     const auto m = load(arg);
@@ -292,16 +314,21 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
     for (auto solver : {DiffusionSolver::Whitehead, DiffusionSolver::Fast}) {
       const bool fast = solver == DiffusionSolver::Fast;
       if (!fast && m.report.vertices > whitehead_up_to) continue;
-      const Outcome o = run_child(m, configs[0], solver_options(solver, tol, cap, k));
+      const Outcome o = run_child(m, configs[0], solver_options(solver, tol, cap, k), k.uv);
       if (!o.ok) {
         std::printf("| %s | %d | %d | %s | failed | | | | | | | | | | |\n", label(arg).c_str(), m.report.genus,
                     m.report.vertices, fast ? "fast" : "whitehead");
         continue;
       }
-      std::printf("| %s | %d | %d | %s | %.3f | %lld | %.1f | %d | %d | %.3f | %.12g | %zu | %d | %s | %.0f |\n",
+      std::printf("| %s | %d | %d | %s | %.3f | %lld | %.1f | %d | %d | %.3f | %.12g | %zu | %d | %s | %s | %.0f |",
                   label(arg).c_str(), m.report.genus, m.report.vertices, fast ? "fast" : "whitehead", o.seconds, o.moves,
                   static_cast<double>(o.moves) / m.report.vertices, o.solves, o.rounds, o.solve_seconds, o.energy,
-                  o.zeros.size(), o.poles, o.converged ? "yes" : "no", o.peak_mib);
+                  o.zeros.size(), o.poles, o.converged ? "yes" : "no", o.fell_back ? "yes" : "no", o.peak_mib);
+      if (k.uv && o.uv_seconds >= 0.0)
+        std::printf(" %.3f | %.3f | %.4f |", o.uv_seconds, o.seconds + o.uv_seconds, o.qc_mean);
+      else if (k.uv)
+        std::printf(" - | - | - |");
+      std::printf("\n");
       std::fflush(stdout);
       if (fast) {
         lx.push_back(std::log(static_cast<double>(m.report.vertices)));
@@ -325,7 +352,7 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--cap MOVES] "
-                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--whitehead-up-to NV] MESH...\n");
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--uv] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -344,6 +371,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) k.only = argv[++i];
     else if (!std::strcmp(argv[i], "--sweep") && i + 1 < argc) k.sweep = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--cholmod")) k.factorization = FastFactorization::Cholmod;
+    else if (!std::strcmp(argv[i], "--fixed-zero-spokes")) k.fixed_zero_spokes = true;
+    else if (!std::strcmp(argv[i], "--uv")) k.uv = true;
     else meshes.push_back(argv[i]);
   }
   try {

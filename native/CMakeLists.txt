@@ -26,6 +26,16 @@ target_compile_definitions(hqd PUBLIC _USE_MATH_DEFINES)
 # Position-independent so the Python module (a shared object) can link the static library.
 set_target_properties(hqd PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(hqd PRIVATE -Wall -Wextra)
+# Optional METIS (Debian: libmetis-dev): nested-dissection ordering for the Fast solver's
+# factorizations (about half the time of AMD on mesh Laplacians).
+find_library(HQD_METIS_LIBRARY metis)
+find_path(HQD_METIS_INCLUDE metis.h)
+if(HQD_METIS_LIBRARY AND HQD_METIS_INCLUDE)
+  target_include_directories(hqd PRIVATE ${HQD_METIS_INCLUDE})
+  target_link_libraries(hqd PRIVATE ${HQD_METIS_LIBRARY})
+  target_compile_definitions(hqd PRIVATE HQD_HAVE_METIS)
+  message(STATUS "METIS: ${HQD_METIS_LIBRARY}")
+endif()
 # Optional CHOLMOD (Debian: libsuitesparse-dev) for the Fast diffusion's sparse solves.
 find_library(HQD_CHOLMOD_LIBRARY cholmod)
 find_path(HQD_CHOLMOD_INCLUDE cholmod.h PATH_SUFFIXES suitesparse)

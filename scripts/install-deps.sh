@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
-  libopenmesh-dev libeigen3-dev nlohmann-json3-dev libsuitesparse-dev
+  libopenmesh-dev libeigen3-dev nlohmann-json3-dev libsuitesparse-dev libmetis-dev
   libgtest-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
   blender xvfb xauth

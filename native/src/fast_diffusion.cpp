@@ -5,6 +5,9 @@
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
+#ifdef HQD_HAVE_METIS
+#include <Eigen/MetisSupport>
+#endif
 #ifdef HQD_HAVE_CHOLMOD
 #include <Eigen/CholmodSupport>
 #endif
@@ -25,8 +28,9 @@ using SpMat = Eigen::SparseMatrix<double>;
 // only the values change between solves.  A vertex that does not move gets the identity row.
 class Stepper {
  public:
-  Stepper(const Connectivity& c, const std::vector<double>& alpha, double tau, FastFactorization factorization)
-      : c_(c), alpha_(alpha), tau_(tau), n_(c.n_vertices) {
+  Stepper(const Connectivity& c, const std::vector<double>& alpha, double tau, FastFactorization factorization,
+          bool zero_spokes)
+      : c_(c), alpha_(alpha), tau_(tau), n_(c.n_vertices), zero_spokes_(zero_spokes) {
 #ifdef HQD_HAVE_CHOLMOD
     cholmod_ = factorization == FastFactorization::Cholmod;
 #else
@@ -126,27 +130,77 @@ class Stepper {
   // first tight corner to the second get -1, the others +1.
   int mark_free(const std::vector<double>& F) {
     int count = 0;
+    std::vector<char> tight, zero;
+    bool any_zero_spoke = false;
     for (int v = 0; v < n_; ++v) {
       const int b = c_.star_begin[v], n = c_.valence(v);
-      int t[2] = {-1, -1}, nt = 0;
-      bool zero = false;
+      for (int k = 0; k < n; ++k) sign_[b + k] = 0;
+      free_[v] = 0;
+      tight.assign(n, 0);
+      zero.assign(n, 0);
+      int nz = 0;
       for (int k = 0; k < n; ++k) {
         const double a0 = F[c_.star_spoke[b + k]], a1 = F[c_.star_spoke[b + (k + 1) % n]];
-        zero = zero || a0 <= tau_;
-        if (std::abs(F[c_.star_rim[b + k]] - a0 - a1) <= tau_) {
-          if (nt < 2) t[nt] = k;
-          ++nt;
+        zero[k] = a0 <= tau_;
+        nz += zero[k];
+        tight[k] = std::abs(F[c_.star_rim[b + k]] - a0 - a1) <= tau_;
+      }
+      // Prongs (ALGORITHM.md Sec. 1): a tight corner between two positive spokes, or a zero
+      // spoke (only isolated ones: a run of zero spokes means a flat (0, 0, 0) face).  A vertex
+      // with exactly two prongs is regular: u is a function near it with v a regular point, and
+      // u_v -> u_v + x moves it (see the zero-spoke signs below).
+      if (nz == n) continue;
+      int prongs = 0;
+      bool ok = true;
+      for (int k = 0; k < n; ++k) {
+        if (zero[k]) {
+          ++prongs;
+          if (zero[(k + 1) % n]) ok = false;
+        } else if (tight[k] && !zero[(k + 1) % n]) {
+          ++prongs;
         }
       }
-      free_[v] = !zero && nt == 2;
-      for (int k = 0; k < n; ++k) sign_[b + k] = 0;
-      if (!free_[v]) continue;
+      if (!ok || prongs != 2) continue;
+      if (nz > 0 && !zero_spokes_) continue;
+      free_[v] = 1;
       ++count;
-      // Corner t separates spokes t and t+1: spokes t0+1 .. t1 form one sector.
-      for (int k = 0; k < n; ++k) {
-        const bool in = k > t[0] && k <= t[1];
-        sign_[b + k] = in ? -1 : 1;
+      any_zero_spoke = any_zero_spoke || nz > 0;
+      // Start after the first prong; positive spokes up to the second prong get -1, the rest +1.
+      int start = -1;
+      for (int k = 0; k < n && start < 0; ++k) {
+        if (zero[k]) start = (k + 1) % n;
+        else if (tight[k] && !zero[(k + 1) % n]) start = (k + 1) % n;
       }
+      signed char sg = -1;
+      for (int i = 0; i < n; ++i) {
+        const int k = (start + i) % n;
+        if (zero[k]) {
+          sg = 1;
+          continue;
+        }
+        sign_[b + k] = sg;
+        if (tight[k] && !zero[(k + 1) % n]) sg = 1;
+      }
+    }
+    if (!any_zero_spoke) return count;
+    // A zero spoke vw lies along the level set of u through v and w: after the moves it is
+    // |g_v x_v - g_w x_w| in u's gauge.  On a face (v, w, k) (F_vk = F_wk, one sign relation
+    // sigma = sign(u_k - u_v) for both), g_v = -a_vk sigma and g_w = -b_wk sigma, with a, b the
+    // signs of the spokes vk at v and wk at w; so dF_vw = -a_vk x_v + b_wk x_w up to a sign.
+    for (int e = 0; e < c_.n_edges; ++e) {
+      if (F[e] > tau_) continue;
+      const int v = c_.edge_vertices[e][0], w = c_.edge_vertices[e][1];
+      if (v == w || (!free_[v] && !free_[w])) continue;
+      const int f = c_.edge_faces[e][0];
+      int cv = -1, cw = -1;
+      for (int i = 0; i < 3; ++i) {
+        if (c_.face_vertices[f][i] == v && c_.face_edges[f][i] != e) cv = i;
+        if (c_.face_vertices[f][i] == w && c_.face_edges[f][i] != e) cw = i;
+      }
+      const int e_vk = c_.face_edges[f][cw], e_wk = c_.face_edges[f][cv];
+      auto entry = [&](int edge, int at) { return epos_[edge][c_.edge_vertices[edge][0] == at ? 0 : 1]; };
+      if (free_[v]) sign_[entry(e, v)] = static_cast<signed char>(-sign_[entry(e_vk, v)]);
+      if (free_[w]) sign_[entry(e, w)] = static_cast<signed char>(sign_[entry(e_wk, w)]);
     }
     return count;
   }
@@ -239,10 +293,17 @@ class Stepper {
   const std::vector<double>& alpha_;
   double tau_;
   int n_;
+  bool zero_spokes_;
   std::vector<std::array<int, 2>> epos_;
   SpMat H_;
   std::vector<int> diag_slot_, edge_slot_;
+#ifdef HQD_HAVE_METIS
+  // Nested dissection suits mesh Laplacians: on gen:2:70 (30k vertices) the factorizations
+  // took 5.1 s against 11.7 s with AMD, same solves (docs/benchmarks.md).
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::MetisOrdering<int>> ldlt_;
+#else
   Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
+#endif
   bool cholmod_ = false;
 #ifdef HQD_HAVE_CHOLMOD
   Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> llt_;
@@ -274,7 +335,7 @@ double worst_step(const Connectivity& c, const std::vector<double>& alpha, const
 
 FixedCombinatoricsStep fixed_combinatorics_step(const Connectivity& c, const std::vector<double>& alpha,
                                                 std::vector<double>& F, double tau, int max_pin_rounds) {
-  Stepper s(c, alpha, tau, FastFactorization::Auto);
+  Stepper s(c, alpha, tau, FastFactorization::Auto, true);
   return s.step(F, max_pin_rounds);
 }
 
@@ -288,7 +349,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   const std::vector<double> initial = F0;  // for the fallback
   DiffusionOptions wo = opts;
   wo.solver = DiffusionSolver::Whitehead;
-  Stepper stepper(c, alpha, tau, opts.fast.factorization);
+  Stepper stepper(c, alpha, tau, opts.fast.factorization, opts.fast.move_zero_spoke_vertices);
   double solve_seconds = 0.0;
   auto report = [&](const char* stage, long long moves_so_far, double energy, double fraction) {
     if (!opts.progress) return;

@@ -1,5 +1,8 @@
 #include "support.h"
 
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+
 #include <algorithm>
 #include <filesystem>
 
@@ -18,6 +21,34 @@ Loop torus_meridian(int /*nu*/, int nv, int i0, double weight) {
   for (int j = 0; j < nv; ++j) L.vertices.push_back(i0 * nv + j);
   L.weight = weight;
   return L;
+}
+
+std::vector<double> linear_torus_foliation(const Connectivity& c, const std::vector<double>& alpha, int nu, int nv,
+                                           double w) {
+  auto ring = [nv](int v) { return v / nv; };
+  std::vector<Eigen::Triplet<double>> trip;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(c.n_vertices);
+  std::vector<double> jump(c.n_edges, 0.0);
+  for (int e = 0; e < c.n_edges; ++e) {
+    const int a = c.edge_vertices[e][0], b = c.edge_vertices[e][1];
+    // Oriented a -> b: crossing from ring nu-1 to ring 0 adds w.
+    if (ring(a) == nu - 1 && ring(b) == 0) jump[e] = w;
+    if (ring(a) == 0 && ring(b) == nu - 1) jump[e] = -w;
+    trip.push_back({a, a, alpha[e]});
+    trip.push_back({b, b, alpha[e]});
+    trip.push_back({a, b, -alpha[e]});
+    trip.push_back({b, a, -alpha[e]});
+    rhs[a] += alpha[e] * jump[e];
+    rhs[b] -= alpha[e] * jump[e];
+  }
+  trip.push_back({0, 0, 1.0});  // pin the constant
+  Eigen::SparseMatrix<double> L(c.n_vertices, c.n_vertices);
+  L.setFromTriplets(trip.begin(), trip.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
+  const Eigen::VectorXd u = solver.solve(rhs);
+  std::vector<double> F(c.n_edges);
+  for (int e = 0; e < c.n_edges; ++e) F[e] = std::abs(u[c.edge_vertices[e][1]] - u[c.edge_vertices[e][0]] + jump[e]);
+  return F;
 }
 
 std::vector<double> random_metric_foliation(const Connectivity& c, std::mt19937& rng) {

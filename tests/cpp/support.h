@@ -24,6 +24,12 @@ LoadedMesh load_tri_mesh(const TriMesh& mesh);
 /// The meridian loop i = i0 of make_torus(nu, nv): vertices i0*nv + j, j = 0..nv-1.
 Loop torus_meridian(int nu, int nv, int i0, double weight = 1.0);
 
+/// On make_torus(nu, nv): the harmonic function with jump w across the seam between rings nu-1
+/// and 0 (homotopic to the meridian), minimising sum alpha (u_b - u_a + w s_ab)^2 by an
+/// independent Eigen LDLT solve; returns |du| per edge.
+std::vector<double> linear_torus_foliation(const Connectivity& c, const std::vector<double>& alpha, int nu, int nv,
+                                           double w);
+
 /// A random valid foliation: distances between random points in R^3 (a metric, so every
 /// triangle inequality holds; many faces are zero faces).
 std::vector<double> random_metric_foliation(const Connectivity& c, std::mt19937& rng);

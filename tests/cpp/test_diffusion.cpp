@@ -5,9 +5,6 @@
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 
-#include <Eigen/Sparse>
-#include <Eigen/SparseCholesky>
-
 #include <cmath>
 
 using namespace hqd;
@@ -15,36 +12,6 @@ using namespace hqd;
 namespace {
 
 constexpr int kNu = 20, kNv = 8;
-
-// Harmonic function with jump w across the seam between rings nu-1 and 0 (homotopic to the
-// meridian), minimising sum alpha (u_b - u_a + w s_ab)^2; returns |du| per edge.
-std::vector<double> linear_torus_foliation(const Connectivity& c, const std::vector<double>& alpha, int nu, int nv,
-                                           double w) {
-  auto ring = [nv](int v) { return v / nv; };
-  std::vector<Eigen::Triplet<double>> trip;
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(c.n_vertices);
-  std::vector<double> jump(c.n_edges, 0.0);
-  for (int e = 0; e < c.n_edges; ++e) {
-    const int a = c.edge_vertices[e][0], b = c.edge_vertices[e][1];
-    // Oriented a -> b: crossing from ring nu-1 to ring 0 adds w.
-    if (ring(a) == nu - 1 && ring(b) == 0) jump[e] = w;
-    if (ring(a) == 0 && ring(b) == nu - 1) jump[e] = -w;
-    trip.push_back({a, a, alpha[e]});
-    trip.push_back({b, b, alpha[e]});
-    trip.push_back({a, b, -alpha[e]});
-    trip.push_back({b, a, -alpha[e]});
-    rhs[a] += alpha[e] * jump[e];
-    rhs[b] -= alpha[e] * jump[e];
-  }
-  trip.push_back({0, 0, 1.0});  // pin the constant
-  Eigen::SparseMatrix<double> L(c.n_vertices, c.n_vertices);
-  L.setFromTriplets(trip.begin(), trip.end());
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
-  const Eigen::VectorXd u = solver.solve(rhs);
-  std::vector<double> F(c.n_edges);
-  for (int e = 0; e < c.n_edges; ++e) F[e] = std::abs(u[c.edge_vertices[e][1]] - u[c.edge_vertices[e][0]] + jump[e]);
-  return F;
-}
 
 FoliateOptions tight_options(DiffusionMethod m, double tol = 1e-12) {
   FoliateOptions o;
@@ -72,7 +39,7 @@ TEST_P(TorusDiffusion, MatchesLinearSolveAndKeepsItsClass) {
   EXPECT_TRUE(r.singularities.zeros.empty());
   EXPECT_TRUE(r.singularities.poles.empty());
   EXPECT_EQ(r.singularities.invalid_faces, 0);
-  const auto lin = linear_torus_foliation(r.conn, r.alpha, kNu, kNv, w);
+  const auto lin = test::linear_torus_foliation(r.conn, r.alpha, kNu, kNv, w);
   EXPECT_LT(max_rel_diff(r.diffusion.values, lin, w), 1e-6);
   EXPECT_NEAR(r.diffusion.energy, dirichlet_energy(r.alpha, lin), 1e-9 * r.diffusion.energy);
   // Class test: crossing the loop once still costs exactly w.

@@ -144,3 +144,43 @@ TEST(FastDiffusion, FixedCombinatoricsStepKeepsIndicesAndBalancesFreeVertices) {
   }
   EXPECT_GE(balanced, 0.9 * s.free_vertices);
 }
+
+// Regular vertices with zero spokes move in the solve.  On make_torus(20, 8) a function of the
+// ring alone, u = w (i + p_i) / nu with p_i random, gives F = |du| with every edge inside a ring
+// at 0: every vertex is regular with two zero spokes (the level set runs along its ring).  One
+// solve must land on the harmonic function (an independent linear solve), every vertex moved;
+// with the zero-spoke vertices held fixed (the first rule) nothing could move at all.
+TEST(FastDiffusion, ZeroSpokeVerticesMoveInTheSolve) {
+  const int nu = 20, nv = 8;
+  const double w = 1.3;
+  const auto L = test::load_tri_mesh(make_torus(nu, nv));
+  const Connectivity c = build_connectivity(L.mesh);
+  const std::vector<double> alpha = cotan_weights(L.mesh, c);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-0.3, 0.3);
+  std::vector<double> u(nu);
+  for (int i = 0; i < nu; ++i) u[i] = w * (i + (i == 0 ? 0.0 : U(rng))) / nu;
+  std::vector<double> F(c.n_edges);
+  int zero_edges = 0;
+  for (int e = 0; e < c.n_edges; ++e) {
+    const int a = c.edge_vertices[e][0] / nv, b = c.edge_vertices[e][1] / nv;
+    double d = u[b] - u[a];
+    if (a == nu - 1 && b == 0) d += w;
+    if (a == 0 && b == nu - 1) d -= w;
+    F[e] = std::abs(d);
+    zero_edges += a == b;
+  }
+  ASSERT_EQ(zero_edges, nu * nv);
+  const double tau = 1e-12 * w;
+  for (int v = 0; v < c.n_vertices; ++v) ASSERT_EQ(vertex_index(c, F, v, tau), 0);
+  const FixedCombinatoricsStep s = fixed_combinatorics_step(c, alpha, F, tau, 30);
+  ASSERT_TRUE(s.taken);
+  EXPECT_EQ(s.free_vertices, c.n_vertices);
+  EXPECT_EQ(s.pinned, 0);
+  const std::vector<double> lin = test::linear_torus_foliation(c, alpha, nu, nv, w);
+  double diff = 0.0;
+  for (int e = 0; e < c.n_edges; ++e) diff = std::max(diff, std::abs(F[e] - lin[e]) / w);
+  EXPECT_LT(diff, 1e-9);
+  EXPECT_NEAR(s.energy_after, dirichlet_energy(alpha, lin), 1e-10 * s.energy_after);
+  for (int v = 0; v < c.n_vertices; ++v) EXPECT_EQ(vertex_index(c, F, v, tau), 0) << "vertex " << v;
+}

@@ -56,6 +56,8 @@ struct FastDiffusionOptions {
   int max_pin_rounds = 30;        ///< re-solves per round with the blocking vertices pinned
   FastFactorization factorization = FastFactorization::Auto;
   bool fallback = true;           ///< redo with the Whitehead solver if Fast ends unconverged or with a pole
+  bool move_zero_spoke_vertices = true;  ///< regular vertices with zero spokes move in the solves
+                                         ///< (false: they stay fixed, as before; for comparison)
 };
 
 /// Reported to the progress callback; return false from it to cancel (throws Cancelled).

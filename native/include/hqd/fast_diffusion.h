@@ -5,12 +5,18 @@
 // and stopped by the same rule, with most single-vertex moves replaced by sparse solves.
 //
 // The solve (fixed_combinatorics_step).  Freeze the combinatorics: which corners are tight,
-// which spokes are 0.  A vertex with exactly two tight corners and no zero spoke ("free") has
-// one Whitehead direction d_v: -1 on the spokes of one sector, +1 on the other's.  Moving every
+// which spokes are 0.  A vertex with exactly two prongs (ALGORITHM.md Sec. 1: a tight corner
+// between positive spokes, or an isolated zero spoke) is "free": u is a function near it and v
+// a regular point of it.  Its positive spokes form two runs, one towards higher u (-1 in the
+// direction d_v), one towards lower (+1).  A zero spoke vw lies along the level set through v
+// and w; on a face (v, w, k) with F_vk = F_wk, moving both gives F_vw = |x_w b_wk - x_v a_vk|
+// (a_vk, b_wk the signs of the spokes vk at v and wk at w), which fixes its signs.  Moving every
 // free vertex, F(x) = F + sum_v x_v d_v, is u_v -> u_v + x_v for the natural coordinate u with
-// every transition and every zero held fixed (zeros, poles and vertices with a zero spoke are
-// not free), and E(x) = sum_e alpha_e F_e(x)^2 is a quadratic whose matrix is a signed
-// ("twisted") graph Laplacian: H_vv = sum of alpha over v's spokes, H_ij = alpha_ij d_i d_j.
+// every transition and every zero held fixed (zeros and poles are not free), and
+// E(x) = sum_e alpha_e F_e(x)^2 is a quadratic whose matrix is a signed ("twisted") graph
+// Laplacian: H_vv = sum of alpha over v's spokes, H_ij = alpha_ij d_i d_j.  (With
+// `move_zero_spoke_vertices` off, vertices with a zero spoke stay fixed, as first implemented:
+// on gen:2:40 that took 105 solves against 60; docs/benchmarks.md.)
 // H x = -g, g_v = G_v the move gradient of ALGORITHM.md Sec. 3, zeroes every free vertex's
 // gradient at once (Eq. 1 with equality).  The new foliation is |F + dF|: a face with a tight
 // corner keeps the identity F(qr) = F(pq) + F(pr) as a linear identity of signed values, so it
