@@ -17,6 +17,7 @@ add_library(hqd
   src/uv_output.cpp
   src/natural_coords.cpp
   src/intrinsic.cpp
+  src/uv_transfer.cpp
   src/parameterize.cpp
   src/report.cpp
 )

@@ -112,6 +112,7 @@ IntrinsicTriangulation intrinsic_delaunay(const Connectivity& conn, const std::v
     const double cx = (L * L + lac * lac - lbc * lbc) / (2 * L), cy = std::sqrt(std::max(0.0, lac * lac - cx * cx));
     const double dx = (L * L + lad * lad - lbd * lbd) / (2 * L), dy = -std::sqrt(std::max(0.0, lad * lad - dx * dx));
     const double lcd = std::hypot(cx - dx, cy - dy);
+    EdgeFlip flip{e, ex1, ex2, ey1, ey2, f0, f1, m.fv[f0], m.fv[f1]};
     // f0 = (d, b, c), f1 = (c, a, d); the new edge is side 2 of both.
     m.fv[f0] = {d, b, c};
     m.fe[f0] = {ey2, ex1, e};
@@ -126,7 +127,7 @@ IntrinsicTriangulation intrinsic_delaunay(const Connectivity& conn, const std::v
     m.edge_he[ex2] = 3 * f1 + 0, m.edge_he[ey1] = 3 * f1 + 1;
     m.len[e] = lcd;
     --m.valence[a], --m.valence[b], ++m.valence[c], ++m.valence[d];
-    out.flips.push_back({e, ex1, ex2, ey1, ey2});
+    out.flips.push_back(flip);
     refused[e] = 0;
     for (int x : {ex1, ex2, ey1, ey2})
       if (!queued[x]) queued[x] = 1, stack.push_back(x);

@@ -23,6 +23,7 @@
 
 #include "hqd/mesh.h"
 
+#include <array>
 #include <vector>
 
 namespace hqd {
@@ -36,6 +37,11 @@ struct EdgeFlip {
   int edge;     ///< the flipped edge (its id is kept)
   int x1, x2;   ///< sides of the quad: (x1, y1) and (x2, y2) are the pairs of opposite sides
   int y1, y2;
+  int f0 = -1, f1 = -1;  ///< the two faces (their ids are kept)
+  /// Corners before the flip: f0 = before0 (a rotation of (a, b, c), edge ab flipped), f1 =
+  /// before1 (a rotation of (b, a, d)); after it f0 = (d, b, c) and f1 = (c, a, d), in that order.
+  /// Sides: x1 = bc, x2 = ca, y1 = ad, y2 = db.
+  std::array<int, 3> before0{-1, -1, -1}, before1{-1, -1, -1};
 };
 
 struct IntrinsicTriangulation {
