@@ -112,7 +112,9 @@ class Stepper {
         find_blocking(G, blocking);
         if (blocking.empty()) {
           const double after = dirichlet_energy(alpha_, G);
-          if (!(after <= s.energy_before)) break;  // not a descent: solve again with the pins
+          // Not a descent: solve again with the pins.  (At a fixed-combinatorics optimum the step
+          // is ~0 and rounding can raise the energy by an ulp; that is no reason to re-solve.)
+          if (!(after <= s.energy_before * (1.0 + 1e-12))) break;
           F.swap(G);
           s.energy_after = after;
           s.taken = true;
@@ -423,12 +425,14 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     return w;
   };
 
-  bool converged = false;
+  bool converged = false, stalled = false;
+  int plateau = 0;
+  double previous_energy = dirichlet_energy(alpha, F);
   if (!capped) whitehead(std::max(opts.fast.warm_tolerance, opts.tolerance), cap - moves);
   const long long repair = opts.fast.repair_moves > 0 ? opts.fast.repair_moves : std::max(1000, c.n_vertices);
   int round = 0;
   for (; round < opts.fast.max_rounds && !capped && !converged; ++round) {
-    solve(F);
+    const FixedCombinatoricsStep st = solve(F);
     if (worst_step(c, alpha, F, tau, threshold) <= threshold) {
       converged = true;
       break;
@@ -436,9 +440,21 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     const DiffusionResult w = whitehead(opts.tolerance, repair);
     converged = w.converged;
     report("stage3", moves, w.energy, static_cast<double>(round + 1) / opts.fast.max_rounds);
+    // Stalled: the solve changed nothing and every move left is deferred (it would create a
+    // pole); further rounds would repeat this one (seen on gen:3:59: 200 identical rounds of 31
+    // blocked solves each, after an ulp of energy kept every step from being taken).
+    // Or on a plateau: three rounds in a row that lowered the energy by less than 1e-11 of it
+    // (there, a zero pair's last move stays deferred while the rounds shave rounding).
+    plateau = (previous_energy - w.energy <= 1e-11 * w.energy) ? plateau + 1 : 0;
+    previous_energy = w.energy;
+    if (!converged && (plateau >= 3 || (w.moves == 0 && !(st.taken && st.energy_after < st.energy_before * (1.0 - 1e-12))))) {
+      stalled = true;
+      ++round;
+      break;
+    }
   }
   // Out of rounds: plain Whitehead moves finish (the result of the paper's method).
-  if (!converged && !capped) {
+  if (!converged && !capped && !stalled) {
     converged = whitehead(opts.tolerance, cap - moves).converged;
   }
 
@@ -447,7 +463,12 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   // genus3_7k, a 3-loop set whose repair rounds kept deferring a pole move).
   const double worst_fast = worst_step(c, alpha, F, tau, threshold);
   // A run stopped by the move cap is returned as it is.
-  if (opts.fast.fallback && !capped && (worst_fast > threshold || !classify(c, F, tau).poles.empty())) {
+  // Beyond fallback_max_vertices the paper's method does not finish in practical time
+  // (docs/benchmarks.md: it stalls with poles on 25k+ meshes), so an unconverged pole-free Fast
+  // result is returned as it is, flagged unconverged.
+  const bool poles_left = !classify(c, F, tau).poles.empty();
+  const bool affordable = c.n_vertices <= opts.fast.fallback_max_vertices;
+  if (opts.fast.fallback && !capped && (poles_left || (worst_fast > threshold && affordable))) {
     DiffusionOptions paper = opts;
     paper.solver = DiffusionSolver::Whitehead;
     DiffusionResult p = detail::whitehead_stages(c, alpha, initial, weight_max, paper, 1, 3);

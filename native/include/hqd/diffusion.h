@@ -55,7 +55,9 @@ struct FastDiffusionOptions {
   int max_rounds = 200;           ///< solve + repair rounds before falling back to plain Whitehead moves
   int max_pin_rounds = 30;        ///< re-solves per round with the blocking vertices pinned
   FastFactorization factorization = FastFactorization::Auto;
-  bool fallback = true;           ///< redo with the Whitehead solver if Fast ends unconverged or with a pole
+  bool fallback = true;           ///< redo with the Whitehead solver if Fast ends with a pole, or
+                                  ///< unconverged on a mesh of at most fallback_max_vertices
+  int fallback_max_vertices = 20000;  ///< larger: an unconverged, pole-free Fast result is returned
   bool move_zero_spoke_vertices = true;  ///< regular vertices with zero spokes move in the solves
                                          ///< (false: they stay fixed, as before; for comparison)
 };
