@@ -1,6 +1,7 @@
 #include "hqd/natural_coords.h"
 
 #include "hqd/errors.h"
+#include "hqd/intrinsic.h"
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -20,12 +21,9 @@
 namespace hqd {
 namespace {
 
-using Vec3 = OpenMesh::Vec3d;
 using Uv = std::array<double, 2>;
 
 std::string str(int i) { return std::to_string(i); }
-
-Vec3 point(const TriMesh& m, int v) { return m.point(OpenMesh::VertexHandle(v)); }
 
 int corner_of(const Connectivity& c, int f, int v) {
   for (int i = 0; i < 3; ++i)
@@ -66,12 +64,39 @@ std::array<double, 3> tripod_values(const Connectivity& c, const std::vector<dou
   return x;
 }
 
+// A face laid out in its own plane from its three edge lengths (law of cosines): corner 0 at the
+// origin, corner 1 on the positive x axis, corner 2 above it, so the corners are counter-clockwise.
+// On an embedded mesh this is the 3D triangle up to a rigid motion, which conformal quantities
+// (gradients, areas, Jacobians up to a rotation) do not see.  area2 = twice the area, 0 if the
+// lengths are degenerate (then the corners are not meaningful).
+struct FlatFace {
+  double p[3][2] = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}};
+  double area2 = 0.0;
+};
+
+FlatFace flat_face(const Connectivity& c, const std::vector<double>& len, int f) {
+  const auto& fe = c.face_edges[f];
+  const double a = len[fe[0]], b = len[fe[1]], l = len[fe[2]];  // |p1 p2|, |p0 p2|, |p0 p1|
+  FlatFace t;
+  if (!(l > 0.0)) return t;
+  // Twice the area by Kahan's formula (sides sorted, stable for needles and caps).
+  double s[3] = {a, b, l};
+  std::sort(s, s + 3, std::greater<double>());
+  const double q = (s[0] + (s[1] + s[2])) * (s[2] - (s[0] - s[1])) * (s[2] + (s[0] - s[1])) * (s[0] + (s[1] - s[2]));
+  t.area2 = 0.5 * std::sqrt(std::max(q, 0.0));
+  if (!std::isfinite(t.area2)) t.area2 = 0.0;
+  t.p[1][0] = l;
+  t.p[2][0] = (l * l + b * b - a * a) / (2.0 * l);
+  t.p[2][1] = t.area2 / l;
+  return t;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Stage 1: the working mesh (zero faces split at their tripod vertex).
 
 struct Working {
-  TriMesh mesh;
   Connectivity conn;
+  std::vector<double> length;     // #E_w edge lengths (the tripod edges from the barycentric point)
   std::vector<double> F;          // #E_w
   std::vector<char> is_zero;      // #V_w
   std::vector<int> anchor;        // #V_w: for a tripod vertex p its anchor m, else -1
@@ -81,20 +106,110 @@ struct Working {
   std::vector<char> collapsed;    // #F_w: zero area in the flat metric (between merged zeros): no v energy
 };
 
+// The other face of edge e (a face never holds an edge twice: there are no self-loops).
+int other_face(const Connectivity& c, int e, int f) { return c.edge_faces[e][0] == f ? c.edge_faces[e][1] : c.edge_faces[e][0]; }
+
+// Star arrays (mesh.h layout) of every vertex from the faces: the star of v starts at face g0,
+// where v is corner i0, and turns counter-clockwise -- face (v, x, y) lies between spokes v-x
+// and v-y, the next face is the other one of edge v-y.  Everything goes by edge index, never by
+// vertex pair, so several edges between two vertices are fine.
+void build_stars(Connectivity& c, const std::vector<int>& start_face) {
+  std::vector<std::vector<std::array<int, 4>>> star(c.n_vertices);  // (spoke, rim, face, nbr)
+  for (int v = 0; v < c.n_vertices; ++v) {
+    const int g0 = start_face[v];
+    int g = g0;
+    do {
+      const int i = corner_of(c, g, v);
+      if (i < 0 || static_cast<int>(star[v].size()) > c.n_faces)
+        throw SolverError("working mesh: the star of vertex " + str(v) + " is broken");
+      star[v].push_back({c.face_edges[g][(i + 2) % 3], c.face_edges[g][i], g, c.face_vertices[g][(i + 1) % 3]});
+      g = other_face(c, c.face_edges[g][(i + 1) % 3], g);
+    } while (g != g0);
+  }
+  c.star_begin.assign(c.n_vertices + 1, 0);
+  for (int v = 0; v < c.n_vertices; ++v) c.star_begin[v + 1] = c.star_begin[v] + static_cast<int>(star[v].size());
+  const int n = c.star_begin[c.n_vertices];
+  c.star_spoke.resize(n);
+  c.star_rim.resize(n);
+  c.star_face.resize(n);
+  c.star_nbr.resize(n);
+  for (int v = 0; v < c.n_vertices; ++v)
+    for (size_t j = 0; j < star[v].size(); ++j) {
+      const int k = c.star_begin[v] + static_cast<int>(j);
+      c.star_spoke[k] = star[v][j][0], c.star_rim[k] = star[v][j][1];
+      c.star_face[k] = star[v][j][2], c.star_nbr[k] = star[v][j][3];
+    }
+}
+
+// Distance from corner i of face f to the point with barycentric coordinates bc, from the edge
+// lengths: |P - X_i|^2 = sum_k b_k |X_k - X_i|^2 - sum_{k<l} b_k b_l |X_k - X_l|^2, written with
+// 1 - b_i = b_j + b_k as |b_j (X_j - X_i) + b_k (X_k - X_i)|^2 by the law of cosines, which does
+// not cancel when P is near X_i.
+double distance_to_corner(const Connectivity& c, const std::vector<double>& len, int f, int i, const std::array<double, 3>& bc) {
+  const int j = (i + 1) % 3, k = (i + 2) % 3;
+  const double lij = len[c.face_edges[f][k]], lik = len[c.face_edges[f][j]], ljk = len[c.face_edges[f][i]];
+  const double d2 = bc[j] * bc[j] * lij * lij + bc[k] * bc[k] * lik * lik + bc[j] * bc[k] * (lij * lij + lik * lik - ljk * ljk);
+  return std::sqrt(std::max(d2, 0.0));
+}
+
+// The input triangulation with each split zero face f = (a, b, c) (corner order) replaced by
+// (a, b, p) (keeps index f), (b, c, p) and (c, a, p) (new faces, in that order), with a new vertex
+// p and new edges b-p, c-p, a-p (in that order); zeros are split in the order given.  This is
+// the numbering of OpenMesh's 1-to-3 face split, so an embedded mesh gets the working mesh it
+// always had; input vertices, edges and faces keep their indices.  Stars start where the input's
+// do (an input vertex) or in (a, b, p) (a tripod vertex).
+Connectivity split_zero_faces(const Connectivity& conn, const std::vector<double>& len, const std::vector<ZeroPoint>& zeros,
+                              std::vector<double>& wlen, std::vector<int>& tripod_of_face) {
+  Connectivity c = conn;
+  wlen = len;
+  tripod_of_face.assign(conn.n_faces, -1);
+  std::vector<int> start_face(conn.n_vertices);
+  for (int v = 0; v < conn.n_vertices; ++v) start_face[v] = conn.star_face[conn.star_begin[v]];
+  for (const auto& z : zeros) {
+    if (!z.in_face || z.snapped) continue;
+    const int f = z.face;
+    if (tripod_of_face[f] >= 0) throw SolverError("working mesh: face " + str(f) + " holds two zeros");
+    const std::array<int, 3> fv = conn.face_vertices[f], fe = conn.face_edges[f];
+    const int p = c.n_vertices++, e1 = c.n_edges, e2 = e1 + 1, e3 = e1 + 2, f1 = c.n_faces, f2 = f1 + 1;
+    c.n_edges += 3;
+    c.n_faces += 2;
+    tripod_of_face[f] = p;
+    // Edge e_k joins p to corner (k mod 3) of f: e1 - b, e2 - c, e3 - a.
+    c.edge_vertices.push_back({fv[1], p});
+    c.edge_vertices.push_back({fv[2], p});
+    c.edge_vertices.push_back({fv[0], p});
+    c.edge_faces.push_back({f, f1});
+    c.edge_faces.push_back({f1, f2});
+    c.edge_faces.push_back({f2, f});
+    wlen.push_back(distance_to_corner(conn, len, f, 1, z.barycentric));
+    wlen.push_back(distance_to_corner(conn, len, f, 2, z.barycentric));
+    wlen.push_back(distance_to_corner(conn, len, f, 0, z.barycentric));
+    c.face_vertices[f] = {fv[0], fv[1], p};
+    c.face_edges[f] = {e1, e3, fe[2]};
+    c.face_vertices.push_back({fv[1], fv[2], p});
+    c.face_edges.push_back({e2, e1, fe[0]});
+    c.face_vertices.push_back({fv[2], fv[0], p});
+    c.face_edges.push_back({e3, e2, fe[1]});
+    for (auto& g : c.edge_faces[fe[0]]) g = g == f ? f1 : g;
+    for (auto& g : c.edge_faces[fe[1]]) g = g == f ? f2 : g;
+    start_face.push_back(f);
+    // An input vertex whose star started in f starts in the sub-face holding its first spoke.
+    for (int i = 0; i < 3; ++i) {
+      const int v = fv[i];
+      if (start_face[v] != f) continue;
+      const int s0 = conn.star_spoke[conn.star_begin[v]];
+      start_face[v] = s0 == fe[2] ? f : s0 == fe[0] ? f1 : f2;
+    }
+  }
+  if (c.n_vertices != conn.n_vertices) build_stars(c, start_face);
+  return c;
+}
+
 // collapsed: (input face, a, b): the sub-triangle of that split face holding corners a and b.
-Working build_working(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
+Working build_working(const Connectivity& conn, const std::vector<double>& len, const std::vector<double>& F,
                       const std::vector<ZeroPoint>& zeros, const std::vector<std::array<int, 3>>& collapsed) {
   Working w;
-  w.mesh = mesh;
-  w.tripod_of_face.assign(conn.n_faces, -1);
-  for (auto& z : zeros) {
-    if (!z.in_face || z.snapped) continue;
-    const auto P = Vec3(z.position[0], z.position[1], z.position[2]);
-    const auto vh = w.mesh.add_vertex(P);
-    w.mesh.split(OpenMesh::FaceHandle(z.face), vh);
-    w.tripod_of_face[z.face] = vh.idx();
-  }
-  w.conn = build_connectivity(w.mesh);
+  w.conn = split_zero_faces(conn, len, zeros, w.length, w.tripod_of_face);
   const Connectivity& c = w.conn;
   // Input edges keep their indices under face splits; check it rather than assume it.
   for (int e = 0; e < conn.n_edges; ++e)
@@ -146,9 +261,7 @@ Working build_working(const TriMesh& mesh, const Connectivity& conn, const std::
 // the dual tree takes them first, so they end up cut only if nothing else closes the disk.
 std::vector<char> cut_graph(const Working& w, const std::vector<char>& keep) {
   const Connectivity& c = w.conn;
-  const TriMesh& m = w.mesh;
-  std::vector<double> len(c.n_edges);
-  for (int e = 0; e < c.n_edges; ++e) len[e] = (point(m, c.edge_vertices[e][0]) - point(m, c.edge_vertices[e][1])).norm();
+  std::vector<double> len = w.length;
   double total = 0.0;
   for (double l : len) total += l;
   auto kept = [&](int e) { return e < static_cast<int>(keep.size()) && keep[e]; };
@@ -302,7 +415,6 @@ UIntegration integrate_u(const Working& w, const Disk& disk, const std::vector<c
   std::vector<char> known(disk.n, 0), done(c.n_faces, 0);
   r.L.assign(c.n_faces, {0.0, 0.0, 0.0});
   auto& L = r.L;
-  auto other_face = [&](int e, int f) { return c.edge_faces[e][0] == f ? c.edge_faces[e][1] : c.edge_faces[e][0]; };
   // Face f entered from face g across edge e (g = -1: the seed).  False if undecided.
   auto solve = [&](int f, int g, int e, bool force) -> bool {
     const auto& fe = c.face_edges[f];
@@ -357,7 +469,7 @@ UIntegration integrate_u(const Working& w, const Disk& disk, const std::vector<c
     for (int i = 0; i < 3; ++i) {
       const int e = c.face_edges[f][i];
       if (cut[e]) continue;
-      const int g = other_face(e, f);
+      const int g = other_face(c, e, f);
       if (!done[g]) queue.push_back({g, f, e});
     }
   };
@@ -387,7 +499,7 @@ UIntegration integrate_u(const Working& w, const Disk& disk, const std::vector<c
       }
     if (forced < 0) throw SolverError("u integration: the cut disk is not connected");
     for (int i = 0; i < 3; ++i) {
-      const int e = c.face_edges[forced][i], g = other_face(e, forced);
+      const int e = c.face_edges[forced][i], g = other_face(c, e, forced);
       if (!cut[e] && done[g]) {
         solve(forced, g, e, true);
         break;
@@ -652,23 +764,25 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
   Eigen::VectorXd b = Eigen::VectorXd::Zero(nd);
   for (int f = 0; f < c.n_faces; ++f) {
     if (w.collapsed[f]) continue;  // its image is a segment: any energy there would fold its neighbours
-    const auto& fv = c.face_vertices[f];
-    const Vec3 x[3] = {point(w.mesh, fv[0]), point(w.mesh, fv[1]), point(w.mesh, fv[2])};
-    Vec3 n = OpenMesh::cross(x[1] - x[0], x[2] - x[0]);
-    const double area2 = n.norm();
+    // In the face's own plane (flat_face): grad phi_i = J (p_{i+2} - p_{i+1}) / (2 A), J the +90
+    // degree rotation (the corners are counter-clockwise).
+    const FlatFace t = flat_face(c, w.length, f);
+    const double area2 = t.area2;
     if (!(area2 > 0.0)) throw SolverError("v solve: working face " + str(f) + " is degenerate");
-    n /= area2;
-    Vec3 grad[3], gu(0, 0, 0);
+    double grad[3][2], gu[2] = {0.0, 0.0};
     for (int i = 0; i < 3; ++i) {
-      grad[i] = OpenMesh::cross(n, x[(i + 2) % 3] - x[(i + 1) % 3]) / area2;
-      gu += grad[i] * u[disk.corner[f][i]];
+      const double ex = t.p[(i + 2) % 3][0] - t.p[(i + 1) % 3][0], ey = t.p[(i + 2) % 3][1] - t.p[(i + 1) % 3][1];
+      grad[i][0] = -ey / area2, grad[i][1] = ex / area2;
+      const double ui = u[disk.corner[f][i]];
+      gu[0] += grad[i][0] * ui, gu[1] += grad[i][1] * ui;
     }
-    const Vec3 target = OpenMesh::cross(n, gu);
+    const double target[2] = {-gu[1], gu[0]};  // J grad u
     const double area = 0.5 * area2;
     for (int i = 0; i < 3; ++i) {
       const int di = disk.corner[f][i];
-      b[di] += area * OpenMesh::dot(grad[i], target);
-      for (int j = 0; j < 3; ++j) lt.emplace_back(di, disk.corner[f][j], area * OpenMesh::dot(grad[i], grad[j]));
+      b[di] += area * (grad[i][0] * target[0] + grad[i][1] * target[1]);
+      for (int j = 0; j < 3; ++j)
+        lt.emplace_back(di, disk.corner[f][j], area * (grad[i][0] * grad[j][0] + grad[i][1] * grad[j][1]));
     }
   }
   Eigen::SparseMatrix<double> L(nd, nd);
@@ -860,13 +974,13 @@ struct Stages {
 };
 
 // alpha: #E_in Hodge-star weights (used by VMethod::Dual only).
-Stages run_stages(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
+Stages run_stages(const Connectivity& conn, const std::vector<double>& len, const std::vector<double>& F,
                   const std::vector<ZeroPoint>& zeros, double tau, double tol, double Fmax, VMethod method,
                   const std::vector<double>& alpha, const std::vector<std::array<int, 3>>& collapsed,
                   const std::vector<char>& keep) {
   Stages s;
   s.method = method;
-  s.w = build_working(mesh, conn, F, zeros, collapsed);
+  s.w = build_working(conn, len, F, zeros, collapsed);
   const Working& w = s.w;
   const Connectivity& wc = w.conn;
   s.cut = cut_graph(w, keep);
@@ -1004,17 +1118,12 @@ bool transport(const Stages& s, int x, int p, const Uv& P, std::vector<std::pair
   return transport(s, x, p, fixed, out, tol);
 }
 
-// Determinant and K = s1 / s2 of the Jacobian of the 3D triangle (in its own plane) -> UV.
-// False if the triangle is degenerate in 3D or in UV.
-bool face_jacobian(const Vec3& x0, const Vec3& x1, const Vec3& x2, const std::array<Uv, 3>& q, double& det, double& K) {
-  const Vec3 e1 = x1 - x0, e2 = x2 - x0;
-  const double l1 = e1.norm();
-  const Vec3 n = OpenMesh::cross(e1, e2);
-  const double a2 = n.norm();
-  if (!(a2 > 0.0) || !(l1 > 0.0)) return false;
-  // The triangle in its own plane: p1 = (l1, 0), p2 = (px, py), py > 0.
-  const Vec3 t1 = e1 / l1, t2 = OpenMesh::cross(n / a2, t1);
-  const double px = OpenMesh::dot(e2, t1), py = OpenMesh::dot(e2, t2);
+// Determinant and K = s1 / s2 of the Jacobian of the triangle (laid out in its own plane from
+// its edge lengths, flat_face) -> UV.  False if the triangle is degenerate in its lengths or in UV.
+bool face_jacobian(const FlatFace& t, const std::array<Uv, 3>& q, double& det, double& K) {
+  // p1 = (l1, 0), p2 = (px, py), py > 0.
+  const double l1 = t.p[1][0], px = t.p[2][0], py = t.p[2][1];
+  if (!(t.area2 > 0.0) || !(l1 > 0.0) || !(py > 0.0)) return false;
   const double q1u = q[1][0] - q[0][0], q1v = q[1][1] - q[0][1], q2u = q[2][0] - q[0][0], q2v = q[2][1] - q[0][1];
   // J = [q1 q2] [p1 p2]^-1, [p1 p2]^-1 = [[1/l1, -px/(l1 py)], [0, 1/py]].
   const double a = q1u / l1, bb = (q2u - q1u * px / l1) / py;
@@ -1052,7 +1161,7 @@ AnchorValues anchor_values(const Stages& s, const std::vector<std::pair<int, int
 // into one) onto the common corner x does to the input faces around the corners of their faces,
 // the other zeros staying on their anchors: (faces that flip or degenerate, largest K).
 // Smaller is better.
-std::pair<int, double> anchor_score(const TriMesh& mesh, const Connectivity& conn, const Stages& s,
+std::pair<int, double> anchor_score(const Connectivity& conn, const std::vector<double>& len, const Stages& s,
                                     const std::vector<std::pair<int, int>>& face_anchor, const std::vector<int>& group,
                                     int x) {
   const Working& w = s.w;
@@ -1095,9 +1204,8 @@ std::pair<int, double> anchor_score(const TriMesh& mesh, const Connectivity& con
         for (const auto& [dv, val] : mine)
           if (dv == d) q[c] = val;
     }
-    const auto& fv = conn.face_vertices[g];
     double det = 0.0, K = 0.0;
-    if (!face_jacobian(point(mesh, fv[0]), point(mesh, fv[1]), point(mesh, fv[2]), q, det, K) || det < 0.0) {
+    if (!face_jacobian(flat_face(conn, len, g), q, det, K) || det < 0.0) {
       ++bad;
       continue;
     }
@@ -1177,7 +1285,7 @@ std::vector<std::vector<int>> coincident_clusters(const Connectivity& conn, cons
 // conformal energy sum_t area_t |grad v - J grad u|^2 (LSCM with a fixed boundary).  Each free
 // vertex y has one unknown z_y in a reference chart and every corner of y is
 // s_c z_y + c_c, with s_c, c_c its fixed chart change, so the seam transitions stay exact.
-void relax_anchors(const TriMesh& mesh, const Connectivity& conn, const std::vector<char>& fixed_vertex,
+void relax_anchors(const Connectivity& conn, const std::vector<double>& len, const std::vector<char>& fixed_vertex,
                    const std::vector<int>& anchors, const std::vector<int>& seam_arc, const std::vector<SeamArc>& arcs,
                    int rings, std::vector<std::array<std::array<double, 2>, 3>>& corner_uv) {
   if (rings <= 0 || anchors.empty()) return;
@@ -1224,12 +1332,9 @@ void relax_anchors(const TriMesh& mesh, const Connectivity& conn, const std::vec
   for (int f = 0; f < conn.n_faces; ++f) {
     const auto& fv = conn.face_vertices[f];
     if (unknown[fv[0]] < 0 && unknown[fv[1]] < 0 && unknown[fv[2]] < 0) continue;
-    const Vec3 x0 = point(mesh, fv[0]), e1 = point(mesh, fv[1]) - x0, e2 = point(mesh, fv[2]) - x0;
-    const double l1 = e1.norm();
-    const Vec3 nn = OpenMesh::cross(e1, e2);
-    const double a2 = nn.norm();
-    const Vec3 t1 = e1 / l1, t2 = OpenMesh::cross(nn / a2, t1);
-    const double p[3][2] = {{0.0, 0.0}, {l1, 0.0}, {OpenMesh::dot(e2, t1), OpenMesh::dot(e2, t2)}};
+    const FlatFace t = flat_face(conn, len, f);
+    const double a2 = t.area2;
+    const auto& p = t.p;
     const double w = std::sqrt(0.5 * a2);
     double g[3][2];
     for (int i = 0; i < 3; ++i) {
@@ -1299,23 +1404,33 @@ UvMetrics uv_metrics(const TriMesh& mesh, const Connectivity& conn,
                      const std::vector<std::array<std::array<double, 2>, 3>>& corner_uv, const std::vector<SeamArc>& arcs) {
   if (static_cast<int>(corner_uv.size()) != conn.n_faces || static_cast<int>(mesh.n_faces()) != conn.n_faces)
     throw InvalidInput("uv_metrics: " + str(static_cast<int>(corner_uv.size())) + " UV faces for " + str(conn.n_faces) + " faces");
+  if (static_cast<int>(mesh.n_edges()) != conn.n_edges) throw InvalidInput("uv_metrics: the connectivity does not describe the mesh");
+  return uv_metrics(conn, edge_lengths(mesh, conn), corner_uv, arcs);
+}
+
+UvMetrics uv_metrics(const Connectivity& conn, const std::vector<double>& lengths,
+                     const std::vector<std::array<std::array<double, 2>, 3>>& corner_uv, const std::vector<SeamArc>& arcs) {
+  if (static_cast<int>(corner_uv.size()) != conn.n_faces)
+    throw InvalidInput("uv_metrics: " + str(static_cast<int>(corner_uv.size())) + " UV faces for " + str(conn.n_faces) + " faces");
+  if (static_cast<int>(lengths.size()) != conn.n_edges)
+    throw InvalidInput("uv_metrics: " + str(static_cast<int>(lengths.size())) + " edge lengths for " + str(conn.n_edges) + " edges");
   UvMetrics m;
   const int nf = conn.n_faces;
   std::vector<double> K(nf), det(nf), area3(nf), areauv(nf);
   double umin = std::numeric_limits<double>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
   int positive = 0, negative = 0;
   for (int f = 0; f < nf; ++f) {
-    const auto& fv = conn.face_vertices[f];
     const auto& q = corner_uv[f];
     for (const auto& z : q) {
       if (!std::isfinite(z[0]) || !std::isfinite(z[1])) throw SolverError("uv_metrics: face " + str(f) + " has a non-finite UV");
       umin = std::min(umin, z[0]), umax = std::max(umax, z[0]), vmin = std::min(vmin, z[1]), vmax = std::max(vmax, z[1]);
     }
-    const Vec3 x0 = point(mesh, fv[0]), x1 = point(mesh, fv[1]), x2 = point(mesh, fv[2]);
+    const FlatFace t = flat_face(conn, lengths, f);
     double dt = 0.0;
-    if (!face_jacobian(x0, x1, x2, q, dt, K[f])) throw SolverError("uv_metrics: face " + str(f) + " is degenerate (in 3D or in UV)");
+    if (!face_jacobian(t, q, dt, K[f]))
+      throw SolverError("uv_metrics: face " + str(f) + " is degenerate (in its edge lengths or in UV)");
     det[f] = dt;
-    area3[f] = 0.5 * OpenMesh::cross(x1 - x0, x2 - x0).norm();
+    area3[f] = 0.5 * t.area2;
     areauv[f] = 0.5 * std::abs((q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[1][1] - q[0][1]) * (q[2][0] - q[0][0]));
     (dt > 0.0 ? positive : negative)++;
   }
@@ -1367,13 +1482,17 @@ UvMetrics uv_metrics(const TriMesh& mesh, const Connectivity& conn,
   return m;
 }
 
-NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
-                                        const std::vector<Singularity>& zeros, double tau,
-                                        const NaturalCoordsOptions& opts) {
+namespace {
+
+// The natural coordinates on conn with edge lengths len (validated by the caller: #E positive
+// lengths, every face a triangle) and vertex positions (#V, for ZeroPoint::position only).
+NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::vector<double>& len,
+                                           const std::vector<std::array<double, 3>>& positions,
+                                           const std::vector<double>& F, const std::vector<Singularity>& zeros, double tau,
+                                           const NaturalCoordsOptions& opts) {
+  using Point = std::array<double, 3>;
+  auto point = [&](int v) -> const Point& { return positions[v]; };
   // ---- validation -----------------------------------------------------------------------
-  if (static_cast<int>(mesh.n_vertices()) != conn.n_vertices || static_cast<int>(mesh.n_faces()) != conn.n_faces ||
-      static_cast<int>(mesh.n_edges()) != conn.n_edges)
-    throw InvalidInput("natural_coordinates: the connectivity does not describe the mesh");
   if (static_cast<int>(F.size()) != conn.n_edges)
     throw InvalidInput("natural_coordinates: " + str(static_cast<int>(F.size())) + " foliation values for " + str(conn.n_edges) + " edges");
   if (!std::isfinite(tau) || tau < 0.0) throw InvalidInput("natural_coordinates: tolerance tau must be finite and >= 0");
@@ -1419,7 +1538,7 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
       alpha = opts.dual_weights;
     } else {
       // As `foliate` does by default (FoliateOptions::min_weight_ratio = 1e-3).
-      alpha = cotan_weights(mesh, conn);
+      alpha = cotan_weights_from_lengths(conn, len);
       double mean_abs = 0.0;
       for (double a : alpha) mean_abs += std::abs(a);
       mean_abs /= std::max(1, conn.n_edges);
@@ -1438,8 +1557,7 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
     z.in_face = zeros[i].is_face;
     if (z.in_face) continue;
     z.vertex = zeros[i].id;
-    const Vec3 p = point(mesh, z.vertex);
-    z.position = {p[0], p[1], p[2]};
+    z.position = point(z.vertex);
     anchored[z.vertex] = 1;
   }
   // Face zeros: exact position by the Gergonne rule; snapped ones first (they may share a vertex
@@ -1454,22 +1572,22 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
     int smallest = 0;
     for (int k = 1; k < 3; ++k)
       if (z.tripod[k] < z.tripod[smallest]) smallest = k;
-    Vec3 p(0, 0, 0);
+    Point p{0.0, 0.0, 0.0};
     if (z.tripod[smallest] <= opts.zero_snap_tolerance * Fmax) {
       z.snapped = true;
       z.vertex = conn.face_vertices[z.face][smallest];
       z.barycentric = {0.0, 0.0, 0.0};
       z.barycentric[smallest] = 1.0;
-      p = point(mesh, z.vertex);
+      p = point(z.vertex);
     } else {
       // Gergonne rule: barycentric (1/x_i : 1/x_j : 1/x_k).
       const double s = 1.0 / z.tripod[0] + 1.0 / z.tripod[1] + 1.0 / z.tripod[2];
       for (int k = 0; k < 3; ++k) {
         z.barycentric[k] = (1.0 / z.tripod[k]) / s;
-        p += point(mesh, conn.face_vertices[z.face][k]) * z.barycentric[k];
+        for (int j = 0; j < 3; ++j) p[j] += point(conn.face_vertices[z.face][k])[j] * z.barycentric[k];
       }
     }
-    z.position = {p[0], p[1], p[2]};
+    z.position = p;
   }
   for (const auto& z : out.zeros)
     if (z.snapped) anchored[z.vertex] = 1;
@@ -1488,7 +1606,7 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
 
   // ---- stages 1-4 (decisions on the exact lsq coordinates) ---------------------------------
   const double tol = opts.consistency_tolerance * Fmax;
-  Stages st = run_stages(mesh, conn, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, {}, keep);
+  Stages st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, {}, keep);
 
   // ---- coincident zeros: one zero of the summed index at one input vertex -----------------
   // Each group is placed at one input vertex: the face zeros of a group share their anchor.
@@ -1574,25 +1692,28 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
     }
     place(g, x);
     // The shared edge of two merged zero faces, if that is what the group is.
+    // Found by edge index: two faces sharing two vertices need not share an edge (several edges
+    // may join them).  (ea, eb) is counter-clockwise in the first face.
     int ea = -1, eb = -1;
     if (g.fixed < 0 && g.faces.size() == 2) {
-      const auto& f0 = conn.face_vertices[out.zeros[g.faces[0]].face];
-      const auto& f1 = conn.face_vertices[out.zeros[g.faces[1]].face];
-      for (int k = 0; k < 3; ++k)
-        if (std::find(f1.begin(), f1.end(), f0[k]) != f1.end() && std::find(f1.begin(), f1.end(), f0[(k + 1) % 3]) != f1.end())
-          ea = f0[k], eb = f0[(k + 1) % 3];
+      const int g0 = out.zeros[g.faces[0]].face, g1 = out.zeros[g.faces[1]].face;
+      for (int k = 0; k < 3; ++k) {
+        const auto& fe1 = conn.face_edges[g1];
+        if (std::find(fe1.begin(), fe1.end(), conn.face_edges[g0][k]) != fe1.end())
+          ea = conn.face_vertices[g0][(k + 1) % 3], eb = conn.face_vertices[g0][(k + 2) % 3];
+      }
     }
-    Vec3 P = point(mesh, x);
+    Point P = point(x);
     double ta = 0.0;  // the merged point's share of b on the edge a - b
     if (ea >= 0) {
       const ZeroPoint& z0 = out.zeros[g.faces[0]];
       const double xa = z0.tripod[corner_of(conn, z0.face, ea)], xb = z0.tripod[corner_of(conn, z0.face, eb)];
       ta = xa / (xa + xb);
-      P = point(mesh, ea) * (1.0 - ta) + point(mesh, eb) * ta;
+      for (int j = 0; j < 3; ++j) P[j] = point(ea)[j] * (1.0 - ta) + point(eb)[j] * ta;
     }
     for (int i : g.faces) {
       ZeroPoint& z = out.zeros[i];
-      z.position = {P[0], P[1], P[2]};
+      z.position = P;
       z.barycentric = {0.0, 0.0, 0.0};
       const auto& fv = conn.face_vertices[z.face];
       if (ea >= 0) {
@@ -1628,10 +1749,10 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
         for (int i : g.faces) members.push_back(slot[i]);
         const int cur = out.zeros[g.faces[0]].vertex;
         int best = cur;
-        auto best_score = anchor_score(mesh, conn, st, face_anchor, members, cur);
+        auto best_score = anchor_score(conn, len, st, face_anchor, members, cur);
         for (int x : g.candidates) {
           if (x == cur || anchored[x]) continue;
-          const auto score = anchor_score(mesh, conn, st, face_anchor, members, x);
+          const auto score = anchor_score(conn, len, st, face_anchor, members, x);
           if (score < best_score) best_score = score, best = x;
         }
         if (best != cur) {
@@ -1649,7 +1770,7 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
   // segments in the flat metric (a saddle connection of length 0): no v energy there.  The
   // coincidences stay: the holonomy forces them.
   if (changed || !collapsed.empty() || opts.v_method != VMethod::Lsq)
-    st = run_stages(mesh, conn, F, out.zeros, tau, tol, Fmax, opts.v_method, alpha, collapsed, keep);
+    st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, opts.v_method, alpha, collapsed, keep);
   const Working& w = st.w;
   const Connectivity& wc = w.conn;
   const Disk& disk = st.disk;
@@ -1818,11 +1939,11 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
       fixed[zp.vertex] = 1;
       if (zp.in_face && !zp.snapped) anchors.push_back(zp.vertex);
     }
-    relax_anchors(mesh, conn, fixed, anchors, out.seam_arc_of_edge, out.seam_arcs, opts.anchor_relax_rings, out.corner_uv);
+    relax_anchors(conn, len, fixed, anchors, out.seam_arc_of_edge, out.seam_arcs, opts.anchor_relax_rings, out.corner_uv);
   }
 
   // ---- metrics, with the orientation that makes most faces positive -----------------------
-  out.metrics = uv_metrics(mesh, conn, out.corner_uv, out.seam_arcs);
+  out.metrics = uv_metrics(conn, len, out.corner_uv, out.seam_arcs);
   {
     int negative = 0;
     for (int f = 0; f < conn.n_faces; ++f) {
@@ -1838,6 +1959,47 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
     }
   }
   return out;
+}
+
+}  // namespace
+
+NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
+                                        const std::vector<Singularity>& zeros, double tau,
+                                        const NaturalCoordsOptions& opts) {
+  if (static_cast<int>(mesh.n_vertices()) != conn.n_vertices || static_cast<int>(mesh.n_faces()) != conn.n_faces ||
+      static_cast<int>(mesh.n_edges()) != conn.n_edges)
+    throw InvalidInput("natural_coordinates: the connectivity does not describe the mesh");
+  std::vector<std::array<double, 3>> positions(conn.n_vertices);
+  for (int v = 0; v < conn.n_vertices; ++v) {
+    const auto& p = mesh.point(OpenMesh::VertexHandle(v));
+    positions[v] = {p[0], p[1], p[2]};
+  }
+  // The 3D triangles satisfy their triangle inequalities (up to rounding): no check, as before.
+  return natural_coordinates_on(conn, edge_lengths(mesh, conn), positions, F, zeros, tau, opts);
+}
+
+NaturalCoordsResult natural_coordinates(const Connectivity& conn, const std::vector<double>& lengths,
+                                        const std::vector<std::array<double, 3>>& positions,
+                                        const std::vector<double>& F, const std::vector<Singularity>& zeros, double tau,
+                                        const NaturalCoordsOptions& opts) {
+  if (static_cast<int>(lengths.size()) != conn.n_edges)
+    throw InvalidInput("natural_coordinates: " + str(static_cast<int>(lengths.size())) + " edge lengths for " +
+                       str(conn.n_edges) + " edges");
+  if (static_cast<int>(positions.size()) != conn.n_vertices)
+    throw InvalidInput("natural_coordinates: " + str(static_cast<int>(positions.size())) + " positions for " +
+                       str(conn.n_vertices) + " vertices");
+  if (static_cast<int>(conn.face_edges.size()) != conn.n_faces || static_cast<int>(conn.edge_faces.size()) != conn.n_edges ||
+      static_cast<int>(conn.star_begin.size()) != conn.n_vertices + 1)
+    throw InvalidInput("natural_coordinates: the connectivity arrays do not match its counts");
+  for (int e = 0; e < conn.n_edges; ++e)
+    if (!(std::isfinite(lengths[e]) && lengths[e] > 0.0))
+      throw InvalidInput("natural_coordinates: the length of edge " + str(e) + " is not positive and finite");
+  for (int f = 0; f < conn.n_faces; ++f) {
+    const double a = lengths[conn.face_edges[f][0]], b = lengths[conn.face_edges[f][1]], c = lengths[conn.face_edges[f][2]];
+    if (!(a < b + c && b < a + c && c < a + b))
+      throw InvalidInput("natural_coordinates: face " + str(f) + " violates the triangle inequality");
+  }
+  return natural_coordinates_on(conn, lengths, positions, F, zeros, tau, opts);
 }
 
 }  // namespace hqd

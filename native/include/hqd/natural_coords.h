@@ -5,18 +5,30 @@
 // Quadratic Differentials", Sec. 5 (5.2 natural coordinate, 5.3 u, 5.4 identical zeros, 5.5 v)
 // and Algorithm 4, steps 2-5; ALGORITHM.md Sec. 5 (construction) and Sec. 6 (metrics).
 //
-// In:  a closed mesh, its connectivity, a pole-free harmonic foliation F (one value per edge,
-//      as returned by `foliate`) and its zeros.
+// In:  a closed triangulation -- a mesh with its connectivity, or any connectivity with one
+//      length per edge (e.g. an intrinsic Delaunay triangulation, intrinsic.h, which has no 3D
+//      embedding and may join two vertices by several edges) -- a pole-free harmonic foliation F
+//      (one value per edge, as returned by `foliate`) and its zeros.
 // Out: `NaturalCoordsResult`: per-corner UVs of the INPUT faces, the seam (input edges of the
 //      cut graph), the transition z' = s z + c (s = +-1) of every seam arc, the zeros, metrics.
 //
+// Geometry comes only from the edge lengths: every face is laid out in its own plane by the law
+// of cosines wherever a gradient, an area or a Jacobian is needed (the v solve, the anchor
+// choice and relaxation, the metrics) and the cut's shortest paths use the lengths.  On an
+// embedded mesh that is its 3D triangle up to a rigid motion, so the result is the same (to
+// rounding) as with the 3D positions, which serve only to report ZeroPoint::position.  Edges
+// are always found by index (face_edges, edge_faces, the stars), never by their two vertices.
+//
 // The stages, as implemented:
-//  1. Working mesh.  Each zero face (strict triangle inequalities) is split 1-to-3 at a new
+//  1. Working mesh.  Each zero face (strict triangle inequalities) is split 1-to-3 (on the
+//     connectivity: 2 new faces, 3 new edges; input indices kept; OpenMesh's numbering) at a new
 //     vertex p with the tripod values F(p, i) = x_i = (F_ij + F_ik - F_jk) / 2 (paper Fig. 15a):
 //     p is a simple zero, the sub-triangles are closed (tight at p).  p is placed at the face's
 //     "Gergonne point", barycentric (1/x_i : 1/x_j : 1/x_k): the unique point where the straight
 //     cevians through the prong ends are concurrent (the prong of p towards edge ij meets it x_i
-//     from i in transverse measure, so the cevian from k aims at that point).  A zero face with
+//     from i in transverse measure, so the cevian from k aims at that point).  The new edges get
+//     their lengths from the barycentric point: |P - X_i|^2 = sum_k b_k |X_k - X_i|^2 -
+//     sum_{k<l} b_k b_l |X_k - X_l|^2.  A zero face with
 //     a tripod value below `zero_snap_tolerance` (F is not more accurate than that) is instead a
 //     zero at that corner ("snapped"; the face, closed within that tolerance, is not split).
 //  2. Cut graph (paper Def. 5.2): tree-cotree -- a shortest-path tree T (edge lengths) rooted at
@@ -150,16 +162,16 @@ struct NaturalCoordsOptions {
 };
 
 /// Quality of a UV map on a mesh (ALGORITHM.md Sec. 6).  K = s1 / s2 of each face's Jacobian
-/// (the 3D triangle in its own plane -> UV).
+/// (the triangle in its own plane, laid out from its edge lengths -> UV).
 struct UvMetrics {
-  double qc_mean = 0.0;  ///< 3D-area-weighted mean of K (1 is conformal)
+  double qc_mean = 0.0;  ///< area-weighted mean of K (1 is conformal; areas from the edge lengths)
   double qc_p95 = 0.0;   ///< 95th percentile of K over faces (unweighted, nearest rank)
   double qc_max = 0.0;
   int flipped_faces = 0;  ///< faces with a negative Jacobian determinant, after the orientation vote
   int seam_edges = 0;
   double seam_length_ratio_max = 1.0;      ///< max over seam edges of longer / shorter UV length of its two sides
   double seam_transition_error_max = 0.0;  ///< max |z' - (s z + c)| over seam corners / UV bounding-box diagonal
-  double area_distortion = 0.0;            ///< std. dev. over faces of log(uv area / 3D area), totals normalised
+  double area_distortion = 0.0;            ///< std. dev. over faces of log(uv area / area), totals normalised
 };
 
 /// One arc of the seam: a maximal path of seam edges between branch vertices or zeros.
@@ -244,9 +256,26 @@ struct NaturalCoordsResult {
 /// \throw SolverError if the cut is not a disk, the integration or a seam transition is not
 ///        consistent within opts.consistency_tolerance, merged zeros do not coincide (lsq), the
 ///        solve fails, or a UV would be NaN or infinite or a UV face degenerate.
+/// Equivalent to the overload below with lengths = edge_lengths(mesh, conn) and positions = the
+/// mesh's points (the 3D faces' triangle inequalities are not checked).
 NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
                                         const std::vector<Singularity>& zeros, double tau,
                                         const NaturalCoordsOptions& opts = {});
+
+/// Natural coordinates of F on a triangulation given by its connectivity and edge lengths (e.g. an
+/// intrinsic Delaunay triangulation, which may have several edges between two vertices).
+/// positions: #V points, used only to report ZeroPoint::position (a zero inside a face: the
+/// barycentric combination of its corners).
+/// \param conn     closed manifold, every vertex star complete (mesh.h layout); no self-loops
+/// \param lengths  #E edge lengths, positive, each face a strict triangle
+/// F, zeros, tau, opts: as above (corners, seam, UVs all refer to conn's faces and edges).
+/// \throw InvalidInput as above, and on lengths or positions of the wrong size, a length that is
+///        not positive and finite, or a face violating the triangle inequality.
+/// \throw SolverError as above.
+NaturalCoordsResult natural_coordinates(const Connectivity& conn, const std::vector<double>& lengths,
+                                        const std::vector<std::array<double, 3>>& positions,
+                                        const std::vector<double>& F, const std::vector<Singularity>& zeros,
+                                        double tau, const NaturalCoordsOptions& opts = {});
 
 /// Euler characteristic and face components of `conn` cut along the edges with cut[e] != 0.
 /// \pre cut.size() == conn.n_edges.  \throw InvalidInput if it is not.
@@ -258,6 +287,14 @@ CutCheck check_cut(const Connectivity& conn, const std::vector<char>& cut);
 /// \throw InvalidInput on sizes that do not match; SolverError on a degenerate UV face or a
 ///        non-finite UV.
 UvMetrics uv_metrics(const TriMesh& mesh, const Connectivity& conn,
+                     const std::vector<std::array<std::array<double, 2>, 3>>& corner_uv,
+                     const std::vector<SeamArc>& arcs);
+
+/// The same metrics on a triangulation given by its connectivity and #E edge lengths (each face
+/// laid out in its own plane from its lengths; uv_metrics(mesh, ...) is this with the mesh's
+/// edge lengths).  \throw InvalidInput on sizes that do not match; SolverError on a face
+/// degenerate in its lengths or in UV, or a non-finite UV.
+UvMetrics uv_metrics(const Connectivity& conn, const std::vector<double>& lengths,
                      const std::vector<std::array<std::array<double, 2>, 3>>& corner_uv,
                      const std::vector<SeamArc>& arcs);
 
