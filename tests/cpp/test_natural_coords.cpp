@@ -13,6 +13,7 @@
 #include "support.h"
 
 #include "hqd/generate.h"
+#include "hqd/intrinsic.h"
 #include "hqd/loop_search.h"
 #include "hqd/natural_coords.h"
 
@@ -23,6 +24,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <random>
 
 using namespace hqd;
 
@@ -735,3 +737,323 @@ TEST(NaturalCoords, DistortionShrinksWithResolution) {
   }
   EXPECT_LT(p95[1] - 1.0, 0.65 * (p95[0] - 1.0));
 }
+
+
+// ---- triangulations given by connectivity and edge lengths ---------------------------------
+//
+// natural_coordinates(conn, lengths, positions, ...) runs on any triangulation: every face laid
+// out from its own edge lengths, edges found by index.  On an embedded mesh it is the mesh
+// entry; on an intrinsic Delaunay triangulation (no embedding, possibly several edges between
+// two vertices) it must meet the same structural claims: a disk cut through every zero, UVs
+// identical across uncut edges, exact seam transitions, 4 - 4g counted on the zeros.
+
+namespace {
+
+// A torus grid whose rows are sheared by `shift` quads once around the tube, each quad split
+// along its LONG diagonal: obtuse angles everywhere (the generator of test_intrinsic.cpp).
+// Vertex (i, j) = i * nv + j; row j = 0 is the outer equator.
+TriMesh sheared_torus(int nu, int nv, int shift, double R = 1.0, double r = 0.4) {
+  TriMesh m;
+  std::vector<TriMesh::VertexHandle> vh;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double th = 2 * M_PI * (i + double(shift) * j / nv) / nu, ph = 2 * M_PI * j / nv;
+      vh.push_back(m.add_vertex({(R + r * std::cos(ph)) * std::cos(th), (R + r * std::cos(ph)) * std::sin(th), r * std::sin(ph)}));
+    }
+  auto id = [&](int i, int j) {  // j may be nv: the next turn, shifted
+    if (j == nv) i += shift, j = 0;
+    return vh[((i % nu) + nu) % nu * nv + j];
+  };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const auto a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      if ((m.point(a) - m.point(c)).norm() >= (m.point(b) - m.point(d)).norm()) {
+        m.add_face(a, b, c);
+        m.add_face(a, c, d);
+      } else {
+        m.add_face(a, b, d);
+        m.add_face(b, c, d);
+      }
+    }
+  return m;
+}
+
+// The loop along row j = 0 of sheared_torus(nu, nv, ...).
+Loop torus_row(int nu, int nv, double weight) {
+  Loop l;
+  for (int i = 0; i < nu; ++i) l.vertices.push_back(i * nv);
+  l.weight = weight;
+  return l;
+}
+
+// Edges that join the same two vertices as an edge of lower index.
+int multi_edges(const Connectivity& c) {
+  std::map<std::array<int, 2>, int> seen;
+  int n = 0;
+  for (const auto& ev : c.edge_vertices) n += seen[ev]++ > 0;
+  return n;
+}
+
+std::vector<std::array<double, 3>> positions_of(const TriMesh& m) {
+  std::vector<std::array<double, 3>> p;
+  for (auto v : m.vertices()) p.push_back({m.point(v)[0], m.point(v)[1], m.point(v)[2]});
+  return p;
+}
+
+// The natural coordinates of a foliation on its intrinsic working triangulation.
+NaturalCoordsResult run_working(const TriMesh& mesh, const FoliateResult& f, NaturalCoordsOptions o = {}) {
+  return natural_coordinates(f.working.conn, f.working.length, positions_of(mesh), f.working_values,
+                             f.working_singularities.zeros, f.tau, o);
+}
+
+// The claims of expect_structure on a triangulation without an embedding (lsq).
+void expect_structure_on(const Connectivity& c, const NaturalCoordsResult& r, int genus) {
+  ASSERT_EQ(static_cast<int>(r.corner_uv.size()), c.n_faces);
+  ASSERT_EQ(static_cast<int>(r.seam_arc_of_edge.size()), c.n_edges);
+  EXPECT_TRUE(r.cut.is_disk());
+  std::vector<char> seam(c.n_edges, 0);
+  for (int e : r.seam_edges) seam[e] = 1;
+  EXPECT_TRUE(check_cut(c, seam).is_disk());
+  const SeamCheck s = check_seamless(c, r);
+  EXPECT_EQ(s.non_finite, 0);
+  EXPECT_EQ(s.non_seam_mismatches, 0) << "UVs differ across uncut edges";
+  EXPECT_LT(s.transition_error, 1e-9);
+  EXPECT_LT(r.metrics.seam_transition_error_max, 1e-9);
+  EXPECT_NEAR(r.metrics.seam_transition_error_max, s.transition_error, 1e-12 + 1e-9 * s.transition_error);
+  EXPECT_LT(r.metrics.seam_length_ratio_max - 1.0, 1e-6);
+  int index = 0, out_index = 0;
+  for (const ZeroPoint& z : r.zeros) {
+    index += z.index;
+    bool on_seam = false;
+    for (int k = c.star_begin[z.vertex]; k < c.star_begin[z.vertex + 1]; ++k) on_seam = on_seam || seam[c.star_spoke[k]];
+    EXPECT_TRUE(on_seam) << "zero at vertex " << z.vertex << " is not on the seam";
+  }
+  for (const OutputZero& z : r.output_zeros) out_index += z.index;
+  EXPECT_EQ(index, 4 - 4 * genus);
+  EXPECT_EQ(out_index, 4 - 4 * genus);
+  EXPECT_TRUE(std::isfinite(r.metrics.qc_max));
+}
+
+}  // namespace
+
+// On an embedded mesh the length-based entry, given the mesh's own connectivity and edge
+// lengths, is the mesh entry (lsq and dual; the merge and the tripod split included).
+TEST(NaturalCoordsLengths, TheMeshEntryIsTheLengthEntryWithTheMeshLengths) {
+  const auto L = test::load_tri_mesh(generate_surface({2, 8}));
+  const auto c = build_connectivity(L.mesh);
+  FoliateOptions o;
+  o.diffusion.tolerance = 1e-6;
+  const auto f = foliate(L.mesh, L.report, automatic_loops(L.mesh, c, 2), o);
+  ASSERT_TRUE(f.diffusion.converged);
+  ASSERT_TRUE(f.singularities.poles.empty());
+  const auto len = edge_lengths(L.mesh, c);
+  for (VMethod method : {VMethod::Lsq, VMethod::Dual}) {
+    NaturalCoordsOptions no;
+    no.v_method = method;
+    const auto a = natural_coordinates(L.mesh, c, f.diffusion.values, f.singularities.zeros, f.tau, no);
+    const auto b = natural_coordinates(c, len, positions_of(L.mesh), f.diffusion.values, f.singularities.zeros, f.tau, no);
+    if (method == VMethod::Lsq) expect_structure(L.mesh, c, b);
+    int split = 0;
+    for (const ZeroPoint& z : b.zeros) split += z.in_face && !z.snapped;
+    EXPECT_GT(split, 0) << "no split zero face: the working mesh is not exercised";
+    ASSERT_EQ(a.corner_uv.size(), b.corner_uv.size());
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300}, diff = 0.0;
+    for (int g = 0; g < c.n_faces; ++g)
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 2; ++k) {
+          lo[k] = std::min(lo[k], a.corner_uv[g][i][k]), hi[k] = std::max(hi[k], a.corner_uv[g][i][k]);
+          diff = std::max(diff, std::abs(a.corner_uv[g][i][k] - b.corner_uv[g][i][k]));
+        }
+    EXPECT_LT(diff, 1e-9 * std::hypot(hi[0] - lo[0], hi[1] - lo[1]));
+    EXPECT_EQ(a.seam_edges, b.seam_edges);
+    ASSERT_EQ(a.zeros.size(), b.zeros.size());
+    for (size_t i = 0; i < a.zeros.size(); ++i) {
+      EXPECT_EQ(a.zeros[i].vertex, b.zeros[i].vertex);
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(a.zeros[i].position[k], b.zeros[i].position[k]);
+    }
+    const UvMetrics ma = uv_metrics(L.mesh, c, b.corner_uv, b.seam_arcs);
+    const UvMetrics mb = uv_metrics(c, len, b.corner_uv, b.seam_arcs);
+    EXPECT_EQ(ma.qc_mean, mb.qc_mean);
+    EXPECT_EQ(ma.flipped_faces, mb.flipped_faces);
+    EXPECT_NEAR(b.metrics.qc_mean, mb.qc_mean, 1e-12);
+  }
+  // Lengths are validated: wrong size, not positive, a broken triangle inequality.
+  const auto P = positions_of(L.mesh);
+  const auto& F = f.diffusion.values;
+  const auto& Z = f.singularities.zeros;
+  EXPECT_THROW(natural_coordinates(c, std::vector<double>(len.begin(), len.end() - 1), P, F, Z, f.tau), InvalidInput);
+  EXPECT_THROW(natural_coordinates(c, len, std::vector<std::array<double, 3>>(P.begin(), P.end() - 1), F, Z, f.tau), InvalidInput);
+  auto bad = len;
+  bad[7] = 0.0;
+  EXPECT_THROW(natural_coordinates(c, bad, P, F, Z, f.tau), InvalidInput);
+  bad = len;
+  bad[c.face_edges[0][0]] = len[c.face_edges[0][1]] + len[c.face_edges[0][2]] + 1.0;
+  EXPECT_THROW(natural_coordinates(c, bad, P, F, Z, f.tau), InvalidInput);
+  EXPECT_THROW(uv_metrics(c, std::vector<double>(3, 1.0), CornerUv(c.n_faces), {}), InvalidInput);
+}
+
+// The sheared torus (hundreds of obtuse faces) on its intrinsic Delaunay triangulation: no
+// embedding, the foliation of the row loop there.  A flat torus: the map is a translation
+// surface whose v-period is the modulus of the torus of revolution, w sqrt(R^2 - r^2) / r for
+// the loop weight w.  Measured: qc mean/p95 1.0743 / 1.1201 (K - 1 = O(h), cf. 1.0854 for the
+// analytic map on the 32 x 16 grid), no flipped face, v-period 0.17% below the smooth one.
+TEST(NaturalCoordsLengths, IntrinsicDelaunayShearedTorus) {
+  const int nu = 40, nv = 16;
+  const auto L = test::load_tri_mesh(sheared_torus(nu, nv, 16));
+  FoliateOptions o;
+  o.diffusion.tolerance = 1e-12;
+  o.triangulation = Triangulation::IntrinsicDelaunay;
+  const double w = 1.3;
+  const auto f = foliate(L.mesh, L.report, {torus_row(nu, nv, w)}, o);
+  ASSERT_TRUE(f.intrinsic);
+  ASSERT_TRUE(f.diffusion.converged);
+  ASSERT_GT(f.working.flips.size(), 200u);
+  ASSERT_TRUE(f.working_singularities.poles.empty());
+  const auto r = run_working(L.mesh, f);
+  expect_structure_on(f.working.conn, r, 1);
+  EXPECT_TRUE(r.zeros.empty());
+  for (const SeamArc& a : r.seam_arcs) EXPECT_EQ(a.sign, 1);
+  const double modulus = w * std::sqrt(1.0 - 0.4 * 0.4) / 0.4;
+  const double v_period = torus_v_period(r);
+  const auto& m = r.metrics;
+  std::cout << "  sheared torus " << nu << "x" << nv << " on its intrinsic Delaunay triangulation (" << f.working.flips.size()
+            << " flips, " << multi_edges(f.working.conn) << " multi-edges): qc mean/p95/max " << m.qc_mean << " " << m.qc_p95
+            << " " << m.qc_max << ", flipped " << m.flipped_faces << ", transition " << m.seam_transition_error_max
+            << ", v-period " << v_period << " (smooth " << modulus << ")\n";
+  EXPECT_EQ(m.flipped_faces, 0);
+  EXPECT_LT(m.qc_mean, 1.1);
+  EXPECT_NEAR(v_period, modulus, 5e-3 * modulus);  // measured 0.17% below
+}
+
+// Flips in place every edge of `mesh` with rng() % every == 0 whose new diagonal is at most
+// `max_ratio` times as long (the bad triangulations of test_intrinsic.cpp); returns the count.
+int flip_edges(TriMesh& mesh, int every, double max_ratio) {
+  std::mt19937 rng(11);
+  int flipped = 0;
+  for (auto e : mesh.edges()) {
+    if (rng() % every != 0 || !mesh.is_flip_ok(e)) continue;
+    const auto h = mesh.halfedge_handle(e, 0);
+    const auto p = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+    const auto q = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(mesh.opposite_halfedge_handle(h))));
+    if ((p - q).norm() > max_ratio * mesh.calc_edge_length(e)) continue;
+    mesh.flip(e);
+    ++flipped;
+  }
+  mesh.garbage_collection();
+  return flipped;
+}
+
+// A genus-2 surface with a third of its edges flipped in place (long thin triangles, negative
+// weights), on its intrinsic Delaunay triangulation: the zeros are the intrinsic ones, the map
+// is seamless there.  Resolution 12 with the automatic loops (two double zeros at vertices),
+// measured qc mean/p95/max 1.335 / 1.683 / 314, 4 of 2054 faces flipped; the same path on the
+// unflipped surface gives 1.112 / 1.272 / 22, none flipped: the flips crumple the polyhedral
+// metric itself (sum over vertices of |2 pi - angle sum| 292 against 45, up to 3.9 at one
+// vertex), which no retriangulation undoes, and K - 1 follows the conformal factor's variation
+// at the vertex scale.  Resolution 16 with loop configuration 1: two zero faces split by the
+// tripod rule on intrinsic lengths (and two vertex zeros), measured 1.232 / 1.583 / 69, 4 of
+// 3522 flipped.
+TEST(NaturalCoordsLengths, IntrinsicDelaunayOfABadGenus2Triangulation) {
+  struct Run {
+    int resolution, configuration;  // configuration < 0: automatic_loops
+    double max_qc_mean, max_qc_p95;
+    int min_split;
+  };
+  for (const Run& run : {Run{12, -1, 1.4, 1.8, 0}, Run{16, 1, 1.3, 1.7, 2}}) {
+    TriMesh bad = generate_surface({2, run.resolution});
+    ASSERT_GT(flip_edges(bad, 3, 2.0), 300);
+    const auto L = test::load_tri_mesh(bad);
+    const auto c = build_connectivity(L.mesh);
+    std::vector<Loop> loops;
+    if (run.configuration < 0) {
+      loops = automatic_loops(L.mesh, c, 2);
+    } else {
+      const auto configs = test::loop_configurations(L.mesh, c, 2, 2, 2024);
+      ASSERT_GT(static_cast<int>(configs.size()), run.configuration);
+      loops = configs[run.configuration];
+    }
+    FoliateOptions o;
+    o.diffusion.tolerance = 1e-7;
+    o.triangulation = Triangulation::IntrinsicDelaunay;
+    const auto f = foliate(L.mesh, L.report, loops, o);
+    ASSERT_TRUE(f.diffusion.converged);
+    ASSERT_GT(f.working.flips.size(), 300u);
+    ASSERT_TRUE(f.working_singularities.poles.empty());
+    const auto r = run_working(L.mesh, f);
+    expect_structure_on(f.working.conn, r, 2);
+    int split = 0;
+    for (const ZeroPoint& z : r.zeros) {
+      if (!z.in_face || z.snapped) continue;
+      ++split;
+      // The reported position is the barycentric combination of the face's corners.
+      for (int k = 0; k < 3; ++k) {
+        double p = 0.0;
+        for (int i = 0; i < 3; ++i) p += L.mesh.point(OpenMesh::VertexHandle(f.working.conn.face_vertices[z.face][i]))[k] * z.barycentric[i];
+        EXPECT_NEAR(z.position[k], p, 1e-12);
+      }
+    }
+    EXPECT_GE(split, run.min_split);
+    const auto& m = r.metrics;
+    std::cout << "  bad genus-2 r" << run.resolution << " on its intrinsic Delaunay triangulation (" << f.working.flips.size()
+              << " flips, " << multi_edges(f.working.conn) << " multi-edges, " << r.zeros.size() << " zeros, " << split
+              << " split, " << r.output_zeros.size() << " output zeros): qc mean/p95/max " << m.qc_mean << " " << m.qc_p95
+              << " " << m.qc_max << ", flipped " << m.flipped_faces << " of " << f.working.conn.n_faces << ", transition "
+              << m.seam_transition_error_max << "\n";
+    EXPECT_LT(m.qc_mean, run.max_qc_mean);
+    EXPECT_LT(m.qc_p95, run.max_qc_p95);
+    EXPECT_LE(m.flipped_faces, 8);
+  }
+}
+
+// A thin coarse torus whose intrinsic Delaunay triangulation joins many vertex pairs by two
+// edges (24 here, 2 of them on the seam): every lookup must go by edge index.  Measured: qc
+// mean 1.1465, no flipped face.
+TEST(NaturalCoordsLengths, IntrinsicTriangulationWithMultiEdges) {
+  const int nu = 8, nv = 6;
+  const auto L = test::load_tri_mesh(sheared_torus(nu, nv, 2, 1.0, 0.1));
+  FoliateOptions o;
+  o.diffusion.tolerance = 1e-12;
+  o.triangulation = Triangulation::IntrinsicDelaunay;
+  const auto f = foliate(L.mesh, L.report, {torus_row(nu, nv, 1.0)}, o);
+  ASSERT_TRUE(f.intrinsic);
+  ASSERT_TRUE(f.diffusion.converged);
+  const int multi = multi_edges(f.working.conn);
+  ASSERT_GT(multi, 0) << "no multi-edge: the test no longer tests them";
+  ASSERT_TRUE(f.working_singularities.poles.empty());
+  const auto r = run_working(L.mesh, f);
+  expect_structure_on(f.working.conn, r, 1);
+  int seam_multi = 0;  // seam edges with a twin joining the same vertices
+  for (int e : r.seam_edges)
+    for (int x = 0; x < f.working.conn.n_edges; ++x)
+      seam_multi += x != e && f.working.conn.edge_vertices[x] == f.working.conn.edge_vertices[e];
+  const auto& m = r.metrics;
+  std::cout << "  thin torus " << nu << "x" << nv << " intrinsic (" << f.working.flips.size() << " flips, " << multi
+            << " multi-edges, " << seam_multi << " on the seam): qc mean/p95/max " << m.qc_mean << " " << m.qc_p95 << " "
+            << m.qc_max << ", flipped " << m.flipped_faces << ", transition " << m.seam_transition_error_max << "\n";
+  EXPECT_EQ(m.flipped_faces, 0);
+  EXPECT_LT(m.qc_mean, 1.2);
+}
+
+// Genus 2 with multi-edges and zeros: the coarsest procedural surface with every flippable edge
+// flipped (2 vertex pairs joined twice on the intrinsic triangulation).  The flips the intrinsic
+// triangulation refuses (a vertex would keep fewer than 3 edges) leave it non-Delaunay and the
+// map far from conformal (measured qc mean 9.2, 9 of 290 faces flipped); the claim is the
+// structure: a disk cut through both zeros, exact seams, 4 - 4g.
+TEST(NaturalCoordsLengths, Genus2IntrinsicTriangulationWithMultiEdges) {
+  TriMesh bad = generate_surface({2, 4});
+  flip_edges(bad, 1, 2.0);
+  const auto L = test::load_tri_mesh(bad);
+  FoliateOptions o = whitehead();
+  o.diffusion.tolerance = 1e-7;
+  o.triangulation = Triangulation::IntrinsicDelaunay;
+  const auto f = foliate(L.mesh, L.report, automatic_loops(L.mesh, build_connectivity(L.mesh), 2), o);
+  ASSERT_TRUE(f.diffusion.converged);
+  ASSERT_GT(multi_edges(f.working.conn), 0) << "no multi-edge: the test no longer tests them";
+  ASSERT_TRUE(f.working_singularities.poles.empty());
+  const auto r = run_working(L.mesh, f);
+  expect_structure_on(f.working.conn, r, 2);
+  std::cout << "  genus 2, every edge flipped, intrinsic (" << multi_edges(f.working.conn) << " multi-edges, "
+            << f.working.refused_flips << " refused flips, " << r.zeros.size() << " zeros): qc mean/max " << r.metrics.qc_mean
+            << " " << r.metrics.qc_max << ", flipped " << r.metrics.flipped_faces << " of " << f.working.conn.n_faces << "\n";
+}
+
