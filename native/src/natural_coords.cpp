@@ -1991,9 +1991,12 @@ NaturalCoordsResult natural_coordinates(const Connectivity& conn, const std::vec
   if (static_cast<int>(conn.face_edges.size()) != conn.n_faces || static_cast<int>(conn.edge_faces.size()) != conn.n_edges ||
       static_cast<int>(conn.star_begin.size()) != conn.n_vertices + 1)
     throw InvalidInput("natural_coordinates: the connectivity arrays do not match its counts");
-  for (int e = 0; e < conn.n_edges; ++e)
+  for (int e = 0; e < conn.n_edges; ++e) {
     if (!(std::isfinite(lengths[e]) && lengths[e] > 0.0))
       throw InvalidInput("natural_coordinates: the length of edge " + str(e) + " is not positive and finite");
+    if (conn.edge_vertices[e][0] == conn.edge_vertices[e][1])
+      throw InvalidInput("natural_coordinates: edge " + str(e) + " joins vertex " + str(conn.edge_vertices[e][0]) + " to itself");
+  }
   for (int f = 0; f < conn.n_faces; ++f) {
     const double a = lengths[conn.face_edges[f][0]], b = lengths[conn.face_edges[f][1]], c = lengths[conn.face_edges[f][2]];
     if (!(a < b + c && b < a + c && c < a + b))

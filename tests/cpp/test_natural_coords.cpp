@@ -889,6 +889,9 @@ TEST(NaturalCoordsLengths, TheMeshEntryIsTheLengthEntryWithTheMeshLengths) {
   bad = len;
   bad[c.face_edges[0][0]] = len[c.face_edges[0][1]] + len[c.face_edges[0][2]] + 1.0;
   EXPECT_THROW(natural_coordinates(c, bad, P, F, Z, f.tau), InvalidInput);
+  Connectivity loop = c;
+  loop.edge_vertices[5] = {loop.edge_vertices[5][0], loop.edge_vertices[5][0]};
+  EXPECT_THROW(natural_coordinates(loop, len, P, F, Z, f.tau), InvalidInput);
   EXPECT_THROW(uv_metrics(c, std::vector<double>(3, 1.0), CornerUv(c.n_faces), {}), InvalidInput);
 }
 

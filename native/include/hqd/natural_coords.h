@@ -86,12 +86,13 @@
 //     collapse the faces between them (qc_max 3e13).  So a group of coincident zeros becomes one
 //     zero of the summed index (`output_zeros`) at one input vertex: the zero vertex of the group
 //     if it has one, else the common corner of its zero faces nearest to it in the flat metric
-//     (smallest tripod values).  The members' tripod vertices move to the one 3D point where
-//     their prongs meet (on the shared edge (a, b), x_a from a; or the zero vertex), the
-//     sub-triangles between that point and the edge (or vertex) have zero area in the flat metric
-//     and get no lsq energy, and all members hang on the group's vertex, so the output cut passes
-//     through it.  Clusters with no such vertex (two zero vertices, or zero faces sharing no free
-//     vertex) are not merged and named in `warnings`.
+//     (smallest tripod values).  The members' tripod vertices move to the one point where their
+//     prongs meet (on the shared edge (a, b), x_a from a; or the zero vertex: their barycentric
+//     coordinates, hence the tripod edges' lengths), the sub-triangles between that point and
+//     the edge (or vertex) have zero area in the flat metric and get no lsq energy, and all
+//     members hang on the group's vertex, so the output cut passes through it.  Clusters with
+//     no such vertex (two zero vertices, or zero faces sharing no free vertex) are not merged and
+//     named in `warnings`.
 //  6. Output on the input mesh.  The seam is the cut minus the edges p - m.  A linear triangle
 //     cannot hold the cone point of a zero in its interior (the 3 pi cone of a simple zero): the
 //     sub-triangles' corners at the anchor m do NOT agree (they differ by the point reflection
@@ -198,7 +199,8 @@ struct ZeroPoint {
                                                      ///< group's prongs meet, see stage 5), in
                                                      ///< corner order of conn.face_vertices[face]
   std::array<double, 3> tripod{0.0, 0.0, 0.0};       ///< in_face: tripod values x_i per corner
-  std::array<double, 3> position{0.0, 0.0, 0.0};     ///< exact 3D position (the vertex, or in the face)
+  std::array<double, 3> position{0.0, 0.0, 0.0};     ///< position from the vertex positions given (the
+                                                     ///< vertex, or barycentric in the face)
   std::array<double, 2> uv{0.0, 0.0};  ///< the zero's UV (in the chart of `face`, or of one corner of `vertex`)
   int output_zero = -1;  ///< index into NaturalCoordsResult::output_zeros of the zero of the map it is part of
 };
@@ -243,6 +245,8 @@ struct NaturalCoordsResult {
 };
 
 /// Natural coordinates of F, written on the input mesh.
+/// The overload below with lengths = edge_lengths(mesh, conn) and positions = the mesh's points
+/// (the 3D faces' triangle inequalities are not checked).
 /// \param mesh   the closed input mesh (the one F lives on)
 /// \param conn   build_connectivity(mesh)
 /// \param F      #E foliation values, valid on every face, no poles (a `foliate` result)
@@ -256,8 +260,6 @@ struct NaturalCoordsResult {
 /// \throw SolverError if the cut is not a disk, the integration or a seam transition is not
 ///        consistent within opts.consistency_tolerance, merged zeros do not coincide (lsq), the
 ///        solve fails, or a UV would be NaN or infinite or a UV face degenerate.
-/// Equivalent to the overload below with lengths = edge_lengths(mesh, conn) and positions = the
-/// mesh's points (the 3D faces' triangle inequalities are not checked).
 NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity& conn, const std::vector<double>& F,
                                         const std::vector<Singularity>& zeros, double tau,
                                         const NaturalCoordsOptions& opts = {});
@@ -270,7 +272,7 @@ NaturalCoordsResult natural_coordinates(const TriMesh& mesh, const Connectivity&
 /// \param lengths  #E edge lengths, positive, each face a strict triangle
 /// F, zeros, tau, opts: as above (corners, seam, UVs all refer to conn's faces and edges).
 /// \throw InvalidInput as above, and on lengths or positions of the wrong size, a length that is
-///        not positive and finite, or a face violating the triangle inequality.
+///        not positive and finite, a self-loop, or a face violating the triangle inequality.
 /// \throw SolverError as above.
 NaturalCoordsResult natural_coordinates(const Connectivity& conn, const std::vector<double>& lengths,
                                         const std::vector<std::array<double, 3>>& positions,
