@@ -1,6 +1,7 @@
 #include "hqd/parameterize.h"
 
 #include "hqd/errors.h"
+#include "hqd/uv_transfer.h"
 
 #include <chrono>
 
@@ -41,17 +42,56 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   }
   r.foliation = foliate(mesh, report, r.loops, opts.foliate);
   r.warnings = r.foliation.warnings;
-  const auto& s = r.foliation.singularities;
+  // With flips, the natural coordinates are computed where the foliation lives (the intrinsic
+  // triangulation) and written back onto the input's faces (uv_transfer.h).
+  const FoliateResult& fr = r.foliation;
+  const bool on_working = fr.intrinsic && !fr.working.flips.empty();
+  const auto& s = on_working ? fr.working_singularities : fr.singularities;
   if (!s.poles.empty())
     throw SolverError(std::to_string(s.poles.size()) +
                       " poles remain after the diffusion: the foliation is not harmonic, no natural coordinates");
   announce(opts, "natural coordinates", 0.0);
   NaturalCoordsOptions co = opts.coords;
   co.uncut_edges.insert(co.uncut_edges.end(), uncut.begin(), uncut.end());
-  // The paper's v is the Hodge dual for the weights F is harmonic for (on the input's edges).
-  if (co.dual_weights.empty() && !(r.foliation.intrinsic && !r.foliation.working.flips.empty()))
-    co.dual_weights = r.foliation.alpha;
-  r.coords = natural_coordinates(mesh, r.foliation.conn, r.foliation.diffusion.values, s.zeros, r.foliation.tau, co);
+  // The paper's v is the Hodge dual for the weights F is harmonic for.
+  if (co.dual_weights.empty()) co.dual_weights = fr.alpha;
+  if (!on_working) {
+    r.coords = natural_coordinates(mesh, fr.conn, fr.diffusion.values, s.zeros, fr.tau, co);
+  } else {
+    const IntrinsicTriangulation& W = fr.working;
+    // An edge id that was never flipped still joins the same vertices; flipped ones are not input
+    // edges any more, so only the others can be kept off the cut there.
+    std::vector<char> flipped(conn.n_edges, 0);
+    for (const auto& f : W.flips) flipped[f.edge] = 1;
+    std::vector<int> kept;
+    for (int e : co.uncut_edges)
+      if (e >= 0 && e < conn.n_edges && !flipped[e]) kept.push_back(e);
+    co.uncut_edges = kept;
+    std::vector<std::array<double, 3>> positions(mesh.n_vertices());
+    for (int v = 0; v < conn.n_vertices; ++v) {
+      const auto p = mesh.point(OpenMesh::VertexHandle(v));
+      positions[v] = {p[0], p[1], p[2]};
+    }
+    NaturalCoordsResult w = natural_coordinates(W.conn, W.length, positions, fr.working_values, s.zeros, fr.tau, co);
+    std::vector<int> zero_vertices;
+    for (const auto& z : w.output_zeros) zero_vertices.push_back(z.vertex);
+    TransferredUv t = transfer_uv_to_input(conn, W, w.corner_uv, w.seam_arcs, zero_vertices);
+    r.coords = std::move(w);
+    r.coords.corner_uv = std::move(t.corner_uv);
+    r.coords.seam_edges = std::move(t.seam_edges);
+    r.coords.seam_arc_of_edge = std::move(t.seam_arc_of_edge);
+    r.coords.seam_arcs = std::move(t.seam_arcs);
+    r.coords.metrics = uv_metrics(mesh, conn, r.coords.corner_uv, r.coords.seam_arcs);
+    std::vector<char> cut(conn.n_edges, 0);
+    for (int e : r.coords.seam_edges) cut[e] = 1;
+    r.coords.cut = check_cut(conn, cut);
+    r.coords.cut_euler_characteristic = r.coords.cut.euler_characteristic;
+    r.coords.cut_connected = r.coords.cut.components == 1;
+    if (!r.coords.cut.is_disk())
+      r.warnings.push_back("the seam on the input cuts it into " + std::to_string(r.coords.cut.components) +
+                           " pieces (Euler characteristic " + std::to_string(r.coords.cut.euler_characteristic) +
+                           "): written back from the intrinsic triangulation");
+  }
   r.warnings.insert(r.warnings.end(), r.coords.warnings.begin(), r.coords.warnings.end());
   {
     std::vector<char> on_seam(conn.n_edges, 0);

@@ -35,14 +35,20 @@ nlohmann::json foliate_report_json(const TriMesh& mesh, const MeshReport& report
   for (const auto& L : r.loops)
     loops.push_back({{"length", L.vertices.size()}, {"weight", L.weight}, {"side", L.side == Side::Left ? "left" : "right"}});
   const auto& d = r.diffusion;
+  // The foliation lives on the triangulation the diffusion ran on: with the intrinsic one, its
+  // zeros and poles are those (face ids are intrinsic faces, positions their corners' centroid);
+  // the values carried back onto the input's edges are summarised under "carried_back".
+  const bool on_working = r.intrinsic && !r.working.flips.empty();
+  const Connectivity& wc = on_working ? r.working.conn : r.conn;
+  const Classification& sing = on_working ? r.working_singularities : r.singularities;
   nlohmann::json fol = {{"energy", d.energy},
                         {"moves", d.moves},
                         {"converged", d.converged},
                         {"max_gradient", d.max_gradient},
-                        {"index_sum", r.singularities.index_sum},
-                        {"invalid_faces", r.singularities.invalid_faces},
-                        {"zeros", singularities_json(mesh, r.conn, r.singularities.zeros)},
-                        {"poles", singularities_json(mesh, r.conn, r.singularities.poles)},
+                        {"index_sum", sing.index_sum},
+                        {"invalid_faces", sing.invalid_faces},
+                        {"zeros", singularities_json(mesh, wc, sing.zeros)},
+                        {"poles", singularities_json(mesh, wc, sing.poles)},
                         {"clamped_edges", r.clamped_edges},
                         {"solves", d.solves},
                         {"rounds", d.rounds},
@@ -51,8 +57,11 @@ nlohmann::json foliate_report_json(const TriMesh& mesh, const MeshReport& report
                         {"input_non_delaunay_edges", r.input_non_delaunay_edges},
                         {"intrinsic_flips", r.working.flips.size()},
                         {"intrinsic_non_delaunay_edges", r.working.non_delaunay_edges},
-                        {"intrinsic_zeros", r.working_singularities.zeros.size()},
-                        {"intrinsic_poles", r.working_singularities.poles.size()}};
+                        {"intrinsic_min_weight", r.intrinsic ? r.working.min_alpha : 0.0},
+                        {"carried_back",
+                         {{"zeros", r.singularities.zeros.size()},
+                          {"poles", r.singularities.poles.size()},
+                          {"invalid_faces", r.singularities.invalid_faces}}}};
   nlohmann::json stages = nlohmann::json::array();
   for (const auto& s : d.stages) stages.push_back({{"moves", s.moves}, {"seconds", s.seconds}, {"energy", s.energy}});
   fol["stages"] = stages;

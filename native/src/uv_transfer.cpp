@@ -200,11 +200,45 @@ TransferredUv transfer_uv_to_input(const Connectivity& input, const IntrinsicTri
     throw SolverError("transfer_uv_to_input: corners across an uncut edge differ by " + std::to_string(spread / diag) +
                       " of the UV diagonal");
 
-  // The seam and its arcs.
+  // The seam: the edges whose faces use different charts, plus, for a zero that none of them
+  // reaches (a double zero's monodromy can be the identity), the fewest edges joining it to the
+  // seam with the identity transition, so that every zero is a vertex of the output cut as it
+  // was of the intrinsic one.  Such a slit keeps the cut a disk.
+  std::vector<char> is_seam(input.n_edges, 0), touched(input.n_vertices, 0);
+  for (int e = 0; e < input.n_edges; ++e)
+    if (!tr[e].map.identity) {
+      is_seam[e] = 1;
+      for (int v : input.edge_vertices[e]) touched[v] = 1;
+    }
+  for (int z : zero_vertices) {
+    if (z < 0 || z >= input.n_vertices || touched[z]) continue;
+    std::vector<int> via(input.n_vertices, -2);  // edge a BFS reached each vertex by (-1: start)
+    std::vector<int> queue{z};
+    via[z] = -1;
+    int hit = -1;
+    for (size_t q = 0; q < queue.size() && hit < 0; ++q) {
+      const int v = queue[q];
+      for (int k = input.star_begin[v]; k < input.star_begin[v + 1] && hit < 0; ++k) {
+        const int x = input.star_nbr[k];
+        if (via[x] != -2) continue;
+        via[x] = input.star_spoke[k];
+        if (touched[x]) hit = x;
+        queue.push_back(x);
+      }
+    }
+    if (hit < 0) break;  // no seam at all: nothing to join
+    for (int v = hit; via[v] >= 0;) {
+      const int e = via[v];
+      is_seam[e] = 1;
+      touched[v] = 1;
+      v = input.edge_vertices[e][0] == v ? input.edge_vertices[e][1] : input.edge_vertices[e][0];
+    }
+    touched[z] = 1;
+  }
   out.seam_arc_of_edge.assign(input.n_edges, -1);
   std::vector<std::vector<int>> seam_at(input.n_vertices);
   for (int e = 0; e < input.n_edges; ++e)
-    if (!tr[e].map.identity) {
+    if (is_seam[e]) {
       out.seam_edges.push_back(e);
       for (int v : input.edge_vertices[e]) seam_at[v].push_back(e);
     }

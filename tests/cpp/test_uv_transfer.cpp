@@ -4,9 +4,11 @@
 
 #include "hqd/generate.h"
 #include "hqd/intrinsic.h"
+#include "hqd/parameterize.h"
 #include "hqd/uv_transfer.h"
 
 #include <cmath>
+#include <random>
 
 using namespace hqd;
 
@@ -87,6 +89,43 @@ void angle_charts(const Connectivity& c, std::vector<std::array<Uv, 3>>& uv, std
   }
 }
 
+
+int corner(const Connectivity& c, int f, int v) {
+  for (int i = 0; i < 3; ++i)
+    if (c.face_vertices[f][i] == v) return i;
+  ADD_FAILURE() << "vertex " << v << " not in face " << f;
+  return 0;
+}
+
+// Bit-identical corners across every edge off the seam; across each seam edge, both endpoints
+// obey the arc's transition (SeamArc convention) to `tol`; every seam edge is on one arc.
+void expect_seamless(const Connectivity& c, const std::vector<std::array<Uv, 3>>& uv, const std::vector<int>& seam_edges,
+                     const std::vector<SeamArc>& arcs, double tol) {
+  std::vector<char> seam(c.n_edges, 0), on_arc(c.n_edges, 0);
+  for (int e : seam_edges) seam[e] = 1;
+  for (int e = 0; e < c.n_edges; ++e) {
+    if (seam[e]) continue;
+    const int F0 = c.edge_faces[e][0], F1 = c.edge_faces[e][1];
+    for (int v : c.edge_vertices[e]) EXPECT_EQ(uv[F0][corner(c, F0, v)], uv[F1][corner(c, F1, v)]) << "edge " << e;
+  }
+  for (const auto& arc : arcs)
+    for (size_t i = 0; i < arc.edges.size(); ++i) {
+      const int e = arc.edges[i], a = arc.vertices[i], b = arc.vertices[i + 1];
+      EXPECT_TRUE(seam[e]);
+      on_arc[e] = 1;
+      int Lf = -1;
+      for (int f : c.edge_faces[e])
+        for (int k = 0; k < 3; ++k)
+          if (c.face_vertices[f][k] == a && c.face_vertices[f][(k + 1) % 3] == b) Lf = f;
+      ASSERT_GE(Lf, 0);
+      const int Rf = c.edge_faces[e][0] == Lf ? c.edge_faces[e][1] : c.edge_faces[e][0];
+      for (int v : {a, b})
+        for (int d = 0; d < 2; ++d)
+          EXPECT_NEAR(uv[Rf][corner(c, Rf, v)][d], arc.sign * uv[Lf][corner(c, Lf, v)][d] + arc.offset[d], tol);
+    }
+  for (int e : seam_edges) EXPECT_TRUE(on_arc[e]) << "seam edge " << e << " is on no arc";
+}
+
 }  // namespace
 
 TEST(UvTransfer, CarriesChartsThroughEveryFlip) {
@@ -112,46 +151,16 @@ TEST(UvTransfer, CarriesChartsThroughEveryFlip) {
     }
   // Across a non-seam edge the corners are bit-identical; across a seam they differ by the arc's
   // translation, a whole number of turns.
-  std::vector<char> seam(c.n_edges, 0);
-  for (int e : out.seam_edges) seam[e] = 1;
-  int seam_count = 0;
-  for (int e = 0; e < c.n_edges; ++e) {
+  for (int e : out.seam_edges) {
     const int F0 = c.edge_faces[e][0], F1 = c.edge_faces[e][1];
-    for (int v : c.edge_vertices[e]) {
-      int k0 = 0, k1 = 0;
-      while (c.face_vertices[F0][k0] != v) ++k0;
-      while (c.face_vertices[F1][k1] != v) ++k1;
-      const Uv z0 = out.corner_uv[F0][k0], z1 = out.corner_uv[F1][k1];
-      if (!seam[e]) {
-        EXPECT_EQ(z0, z1) << "edge " << e;
-      } else {
-        for (int d = 0; d < 2; ++d) {
-          const double turns = (z1[d] - z0[d]) / (2 * M_PI);
-          EXPECT_NEAR(turns, std::round(turns), 1e-12);
-        }
+    for (int v : c.edge_vertices[e])
+      for (int d = 0; d < 2; ++d) {
+        const double turns = (out.corner_uv[F1][corner(c, F1, v)][d] - out.corner_uv[F0][corner(c, F0, v)][d]) / (2 * M_PI);
+        EXPECT_NEAR(turns, std::round(turns), 1e-12);
       }
-    }
-    seam_count += seam[e];
   }
-  EXPECT_GT(seam_count, 0);
-  // Each arc's transition holds at both ends of every edge (SeamArc convention).
-  for (const auto& arc : out.seam_arcs)
-    for (size_t i = 0; i < arc.edges.size(); ++i) {
-      const int e = arc.edges[i], a = arc.vertices[i], b = arc.vertices[i + 1];
-      int Lf = -1, Rf = -1;
-      for (int f : c.edge_faces[e])
-        for (int k = 0; k < 3; ++k)
-          if (c.face_vertices[f][k] == a && c.face_vertices[f][(k + 1) % 3] == b) Lf = f;
-      Rf = c.edge_faces[e][0] == Lf ? c.edge_faces[e][1] : c.edge_faces[e][0];
-      ASSERT_GE(Lf, 0);
-      for (int v : {a, b}) {
-        int kl = 0, kr = 0;
-        while (c.face_vertices[Lf][kl] != v) ++kl;
-        while (c.face_vertices[Rf][kr] != v) ++kr;
-        for (int d = 0; d < 2; ++d)
-          EXPECT_NEAR(out.corner_uv[Rf][kr][d], arc.sign * out.corner_uv[Lf][kl][d] + arc.offset[d], 1e-12);
-      }
-    }
+  EXPECT_FALSE(out.seam_edges.empty());
+  expect_seamless(c, out.corner_uv, out.seam_edges, out.seam_arcs, 1e-12);
   // The seam of the angle chart cuts the torus open into one disk.
   std::vector<char> cut(c.n_edges, 0);
   for (int e : out.seam_edges) cut[e] = 1;
@@ -180,4 +189,140 @@ TEST(UvTransfer, RejectsMismatchedInput) {
   std::vector<std::array<Uv, 3>> uv(c.n_faces);
   uv[3][1][0] = std::nan("");
   EXPECT_NE(test::error_of([&] { transfer_uv_to_input(c, t, uv, {}, {}); }).find("not finite"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The whole pipeline on a deliberately non-Delaunay input, against a good triangulation of the
+// same surface: parameterize() with the intrinsic triangulation (issue: "any triangulation").
+
+namespace {
+
+// The same polyhedral surface triangulated badly: a third of the edges of a good mesh split at
+// 30% of their length.  The new vertex lies on the edge, so the surface does not change at all,
+// but each split leaves two slivers per side, angles near 180 degrees and negative cotangent
+// weights.  (Flipping edges in place, as test_intrinsic.cpp does, changes the surface: creases
+// that no triangulation undoes.)  New vertices come after the old ones, whose ids stay.  (At 12%
+// the diffusion on the intrinsic triangulation stalls with poles, under both solvers: a known
+// limit, docs/algorithm-notes.md Sec. 7.)
+TriMesh split_copy(TriMesh m, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<TriMesh::EdgeHandle> chosen;
+  for (auto e : m.edges())
+    if (rng() % 3 == 0) chosen.push_back(e);
+  for (auto e : chosen) {
+    const auto h = m.halfedge_handle(e, 0);
+    const auto p = m.point(m.from_vertex_handle(h)), q = m.point(m.to_vertex_handle(h));
+    m.split(e, m.add_vertex(p + 0.3 * (q - p)));
+  }
+  return m;
+}
+
+ParameterizeOptions intrinsic_options(Triangulation t = Triangulation::IntrinsicDelaunay) {
+  ParameterizeOptions o;
+  o.foliate.diffusion.tolerance = 1e-8;
+  o.foliate.triangulation = t;
+  return o;
+}
+
+void expect_clean_output(const Connectivity& c, const ParameterizeResult& r) {
+  ASSERT_EQ(static_cast<int>(r.coords.corner_uv.size()), c.n_faces);
+  for (const auto& f : r.coords.corner_uv)
+    for (const auto& z : f) ASSERT_TRUE(std::isfinite(z[0]) && std::isfinite(z[1]));
+  expect_seamless(c, r.coords.corner_uv, r.coords.seam_edges, r.coords.seam_arcs, 1e-9);
+  EXPECT_LT(r.coords.metrics.seam_transition_error_max, 1e-9);
+  // Every output zero is on the seam.
+  std::vector<char> on_seam(c.n_vertices, 0);
+  for (int e : r.coords.seam_edges)
+    for (int v : c.edge_vertices[e]) on_seam[v] = 1;
+  int index_sum = 0;
+  for (const auto& z : r.coords.output_zeros) {
+    EXPECT_TRUE(on_seam[z.vertex]) << "zero at vertex " << z.vertex << " is not on the seam";
+    index_sum += z.index;
+  }
+  EXPECT_EQ(index_sum, 4 - 4 * r.mesh_report.genus);
+}
+
+}  // namespace
+
+TEST(UvTransfer, BadTorusGetsTheGoodTorusMap) {
+  const int nu = 40, nv = 16;
+  const auto Lb = test::load_tri_mesh(sheared_torus(nu, nv, 16));
+  Loop ring;
+  for (int i = 0; i < nu; ++i) ring.vertices.push_back(i * nv);
+  const auto rb = parameterize(Lb.mesh, Lb.report, {ring}, intrinsic_options());
+  const Connectivity cb = build_connectivity(Lb.mesh);
+  ASSERT_GT(rb.foliation.working.flips.size(), 200u);
+  expect_clean_output(cb, rb);
+  EXPECT_TRUE(rb.coords.cut.is_disk());
+  // The same torus of revolution on a regular grid (Delaunay) and the bad one clamped.
+  const auto Lg = test::load_tri_mesh(make_torus(nu, nv));
+  const auto rg = parameterize(Lg.mesh, Lg.report, {test::torus_meridian(nu, nv, 0)}, intrinsic_options());
+  const auto rc = parameterize(Lb.mesh, Lb.report, {ring}, intrinsic_options(Triangulation::Clamp));
+  const auto& mb = rb.coords.metrics;
+  RecordProperty("qc_mean_bad_intrinsic", std::to_string(mb.qc_mean));
+  RecordProperty("qc_mean_good", std::to_string(rg.coords.metrics.qc_mean));
+  RecordProperty("qc_mean_bad_clamped", std::to_string(rc.coords.metrics.qc_mean));
+  EXPECT_LE(mb.qc_mean, 1.1 * rg.coords.metrics.qc_mean) << "intrinsic " << mb.qc_mean << " good " << rg.coords.metrics.qc_mean;
+  EXPECT_LE(mb.flipped_faces, rg.coords.metrics.flipped_faces + cb.n_faces / 1000);
+  EXPECT_LT(mb.qc_mean, rc.coords.metrics.qc_mean) << "clamped " << rc.coords.metrics.qc_mean;
+}
+
+TEST(UvTransfer, BadGenus2GetsTheGoodMapWithZerosInPlace) {
+  const TriMesh good = generate_surface({2, 12});
+  const auto Lg = test::load_tri_mesh(good);
+  const auto Lb = test::load_tri_mesh(split_copy(good, 11));
+  ASSERT_GT(Lb.report.non_delaunay_edges, 300);
+  const Connectivity cg = build_connectivity(Lg.mesh), cb = build_connectivity(Lb.mesh);
+  const auto loops = automatic_loops(Lg.mesh, cg, 2);
+  const auto rg = parameterize(Lg.mesh, Lg.report, loops, intrinsic_options());
+  // The good mesh's loops are paths on the bad one too (split edges become two edges).
+  std::vector<Loop> loops_bad;
+  for (const auto& L : loops) {
+    Loop b = L;
+    b.vertices.clear();
+    for (size_t i = 0; i < L.vertices.size(); ++i) {
+      const int u = L.vertices[i], v = L.vertices[(i + 1) % L.vertices.size()];
+      b.vertices.push_back(u);
+      if (cb.edge_between(u, v) < 0) {  // split: the new vertex is the common neighbour on the old edge
+        int mid = -1;
+        for (int k = cb.star_begin[u]; k < cb.star_begin[u + 1]; ++k) {
+          const int x = cb.star_nbr[k];
+          if (x >= Lg.report.vertices && cb.edge_between(x, v) >= 0) mid = x;
+        }
+        ASSERT_GE(mid, 0);
+        b.vertices.push_back(mid);
+      }
+    }
+    loops_bad.push_back(b);
+  }
+  const auto rb = parameterize(Lb.mesh, Lb.report, loops_bad, intrinsic_options());
+  ASSERT_GT(rb.foliation.working.flips.size(), 300u);
+  expect_clean_output(cb, rb);
+  const auto& mg = rg.coords.metrics;
+  const auto& mb = rb.coords.metrics;
+  RecordProperty("qc_mean_good", std::to_string(mg.qc_mean));
+  RecordProperty("qc_mean_bad_intrinsic", std::to_string(mb.qc_mean));
+  EXPECT_LE(mb.qc_mean, 1.1 * mg.qc_mean) << "bad " << mb.qc_mean << " good " << mg.qc_mean;
+  EXPECT_LE(mb.flipped_faces, static_cast<int>(1.1 * mg.flipped_faces) + cb.n_faces / 1000)
+      << "bad " << mb.flipped_faces << " good " << mg.flipped_faces;
+  // The clamped input weights do worse, or leave poles (then there is no map at all).
+  try {
+    ParameterizeOptions clamp = intrinsic_options(Triangulation::Clamp);
+    clamp.foliate.diffusion.max_moves = 2000000;  // it ends with a pole; the Whitehead rerun would take 30 s
+    const auto rc = parameterize(Lb.mesh, Lb.report, loops_bad, clamp);
+    RecordProperty("qc_mean_bad_clamped", std::to_string(rc.coords.metrics.qc_mean));
+    EXPECT_LT(mb.qc_mean, rc.coords.metrics.qc_mean) << "clamped " << rc.coords.metrics.qc_mean;
+  } catch (const SolverError& e) {
+    RecordProperty("bad_clamped", e.what());
+  }
+  // Output zeros within one ring of the good mesh's (the old vertices keep their ids).
+  for (const auto& z : rb.coords.output_zeros) {
+    bool near = false;
+    for (const auto& y : rg.coords.output_zeros) {
+      near = near || y.vertex == z.vertex;
+      for (int k = cb.star_begin[y.vertex]; k < cb.star_begin[y.vertex + 1]; ++k) near = near || cb.star_nbr[k] == z.vertex;
+      for (int k = cg.star_begin[y.vertex]; k < cg.star_begin[y.vertex + 1]; ++k) near = near || cg.star_nbr[k] == z.vertex;
+    }
+    EXPECT_TRUE(near) << "zero at vertex " << z.vertex << " has no zero of the good mesh within one ring";
+  }
 }
