@@ -4,7 +4,7 @@
 //   hqd generate --genus G --resolution N --out MESH.obj
 //   hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]
 //   hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels|pants] [--diffusion three-step|gtp] [--tol T] [--max-moves N]
-//               [--solver fast|whitehead] [--triangulation clamp|intrinsic]
+//               [--solver fast|whitehead] [--triangulation auto|intrinsic|clamp]
 //               [--report REPORT.json] [--foliation-out F.json] [--quiet]
 //   hqd param MESH --loops LOOPS.json|auto[:MODE] --out OUT.obj [--v-method lsq|dual] [...foliate options]
 //               [--report REPORT.json] [--uv-svg LAYOUT.svg]
@@ -41,7 +41,7 @@ const char* kUsage =
     "  hqd generate --genus G [--resolution N] --out MESH.obj\n"
     "  hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]\n"
     "  hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels|pants] [--diffusion three-step|gtp] [--tol T]\n"
-    "              [--max-moves N] [--solver fast|whitehead] [--triangulation clamp|intrinsic]\n"
+    "              [--max-moves N] [--solver fast|whitehead] [--triangulation auto|intrinsic|clamp]\n"
     "              [--report REPORT.json] [--foliation-out F.json] [--quiet]\n"
     "  hqd param MESH --loops LOOPS.json|auto[:MODE] --out OUT.obj [--v-method lsq|dual]\n"
     "              [--diffusion three-step|gtp] [--tol T] [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]\n";
@@ -193,10 +193,11 @@ FoliateRun prepare_foliate(const Args& a) {
   if (solver == "fast") o.diffusion.solver = hqd::DiffusionSolver::Fast;
   else if (solver == "whitehead") o.diffusion.solver = hqd::DiffusionSolver::Whitehead;
   else throw hqd::InvalidInput("--solver must be fast or whitehead, got '" + solver + "'");
-  const std::string tri = a.get("triangulation", "clamp");
+  const std::string tri = a.get("triangulation", "auto");
   if (tri == "intrinsic") o.triangulation = hqd::Triangulation::IntrinsicDelaunay;
   else if (tri == "clamp") o.triangulation = hqd::Triangulation::Clamp;
-  else throw hqd::InvalidInput("--triangulation must be intrinsic or clamp, got '" + tri + "'");
+  else if (tri == "auto") o.triangulation = hqd::Triangulation::Auto;
+  else throw hqd::InvalidInput("--triangulation must be auto, intrinsic or clamp, got '" + tri + "'");
   run.quiet = a.has("quiet");
   run.tty = isatty(2);
   if (!run.quiet) {

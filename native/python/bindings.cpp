@@ -172,7 +172,8 @@ py::dict parameterize(const py::object& vertices, const py::object& triangles,
   else throw hqd::InvalidInput("solver must be 'fast' or 'whitehead', got '" + solver + "'");
   if (triangulation == "clamp") o.foliate.triangulation = hqd::Triangulation::Clamp;
   else if (triangulation == "intrinsic") o.foliate.triangulation = hqd::Triangulation::IntrinsicDelaunay;
-  else throw hqd::InvalidInput("triangulation must be 'clamp' or 'intrinsic', got '" + triangulation + "'");
+  else if (triangulation == "auto") o.foliate.triangulation = hqd::Triangulation::Auto;
+  else throw hqd::InvalidInput("triangulation must be 'auto', 'intrinsic' or 'clamp', got '" + triangulation + "'");
   if (uncut_edges)
     for (const auto& e : *uncut_edges) {
       for (long long x : e)
@@ -320,7 +321,7 @@ PYBIND11_MODULE(_native, m) {
   m.def("parameterize", &parameterize, py::arg("vertices"), py::arg("triangles"), py::arg("loops") = py::none(),
         py::arg("weights") = py::none(), py::kw_only(), py::arg("auto_mode") = "handles", py::arg("v_method") = "lsq",
         py::arg("diffusion") = "three-step", py::arg("tolerance") = 1e-7, py::arg("max_moves") = 0,
-        py::arg("uncut_edges") = py::none(), py::arg("triangulation") = "clamp", py::arg("solver") = "fast", py::arg("progress") = py::none(),
+        py::arg("uncut_edges") = py::none(), py::arg("triangulation") = "auto", py::arg("solver") = "fast", py::arg("progress") = py::none(),
         "Runs the whole method; returns a dict of numpy arrays and the report as JSON text.");
   m.def("automatic_loops", &automatic_loops, py::arg("vertices"), py::arg("triangles"), py::arg("mode") = "handles",
         "An admissible loop system found automatically: a list of vertex cycles.");

@@ -72,7 +72,22 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
       const auto p = mesh.point(OpenMesh::VertexHandle(v));
       positions[v] = {p[0], p[1], p[2]};
     }
-    NaturalCoordsResult w = natural_coordinates(W.conn, W.length, positions, fr.working_values, s.zeros, fr.tau, co);
+    NaturalCoordsResult w;
+    try {
+      w = natural_coordinates(W.conn, W.length, positions, fr.working_values, s.zeros, fr.tau, co);
+    } catch (const SolverError& e) {
+      if (opts.foliate.triangulation != Triangulation::Auto) throw;
+      // Auto: the input triangulation instead, saying why.
+      ParameterizeOptions o = opts;
+      o.foliate.triangulation = Triangulation::Clamp;
+      ParameterizeResult clamped = parameterize(mesh, report, r.loops, o);
+      clamped.automatic_loops = r.automatic_loops;
+      clamped.warnings.insert(clamped.warnings.begin(),
+                              std::string("natural coordinates on the intrinsic Delaunay triangulation failed (") + e.what() +
+                                  "); the input triangulation with clamped weights was used");
+      clamped.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return clamped;
+    }
     std::vector<int> zero_vertices;
     for (const auto& z : w.output_zeros) zero_vertices.push_back(z.vertex);
     TransferredUv t = transfer_uv_to_input(conn, W, w.corner_uv, w.seam_arcs, zero_vertices);
@@ -98,6 +113,19 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     for (int e : r.coords.seam_edges) on_seam[e] = 1;
     int crossed = 0;
     for (int e : uncut) crossed += on_seam[e];
+    // Auto: the seam written back from the intrinsic triangulation may run along an edge the
+    // caller needs uncut (a quad's diagonal); then the input triangulation is used instead.
+    if (crossed > 0 && opts.foliate.triangulation == Triangulation::Auto && on_working) {
+      ParameterizeOptions o = opts;
+      o.foliate.triangulation = Triangulation::Clamp;
+      ParameterizeResult clamped = parameterize(mesh, report, r.loops, o);
+      clamped.automatic_loops = r.automatic_loops;
+      clamped.warnings.insert(clamped.warnings.begin(),
+                              "the seam from the intrinsic Delaunay triangulation ran along " + std::to_string(crossed) +
+                                  " edges marked uncut; the input triangulation with clamped weights was used");
+      clamped.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return clamped;
+    }
     if (crossed > 0)
       r.warnings.push_back("the seam runs along " + std::to_string(crossed) + " of the edges marked uncut");
   }

@@ -7,6 +7,21 @@ namespace hqd {
 
 FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
                       const FoliateOptions& opts) {
+  if (opts.triangulation == Triangulation::Auto) {
+    const auto t0 = std::chrono::steady_clock::now();
+    FoliateOptions o = opts;
+    o.triangulation = Triangulation::IntrinsicDelaunay;
+    FoliateResult r = foliate(mesh, report, loops, o);
+    const size_t poles = r.working_singularities.poles.size();
+    if (!r.intrinsic || r.working.flips.empty() || poles == 0) return r;
+    o.triangulation = Triangulation::Clamp;
+    FoliateResult c = foliate(mesh, report, loops, o);
+    c.warnings.insert(c.warnings.begin(), "the diffusion on the intrinsic Delaunay triangulation left " +
+                                              std::to_string(poles) +
+                                              " poles; the input triangulation with clamped weights was used");
+    c.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return c;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   FoliateResult r;
   r.conn = build_connectivity(mesh);

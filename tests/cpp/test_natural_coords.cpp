@@ -216,11 +216,13 @@ void expect_structure(const TriMesh& mesh, const Connectivity& c, const NaturalC
 
 // ---- cached foliations -------------------------------------------------------------------
 
-// The paper's diffusion (single-vertex Whitehead moves), the solver every number below was
-// measured with; the default solver may change under these tests.
+// The paper's diffusion (single-vertex Whitehead moves) on the input triangulation, the setup
+// every number below was measured with; the defaults may change under these tests (these
+// cases run natural_coordinates on the input mesh, which needs F harmonic there).
 FoliateOptions whitehead() {
   FoliateOptions o;
   o.diffusion.solver = DiffusionSolver::Whitehead;
+  o.triangulation = Triangulation::Clamp;
   return o;
 }
 

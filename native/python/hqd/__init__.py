@@ -65,7 +65,7 @@ def parameterize(
     tolerance: float = 1e-7,
     max_moves: int = 0,
     uncut_edges=None,
-    triangulation: str = "clamp",
+    triangulation: str = "auto",
     solver: str = "fast",
     progress: Optional[Callable[[str, float], Optional[bool]]] = None,
 ) -> Result:
@@ -79,8 +79,10 @@ def parameterize(
     diffusion: "three-step" (the paper's Algorithm 2) or "gtp" (the baseline).
     tolerance: relative step tolerance of the diffusion; max_moves: move cap (0: default).
     uncut_edges: (K, 2) vertex pairs the seam must not use (e.g. diagonals added to split quads).
-    triangulation: "clamp" (diffuse on the input, non-positive weights clamped; default) or
-        "intrinsic" (diffuse on the intrinsic Delaunay triangulation and carry the result back).
+    triangulation: "auto" (default: "intrinsic", or "clamp" where that leaves poles or puts the
+        seam on an uncut edge), "intrinsic" (the whole pipeline on the intrinsic Delaunay
+        triangulation, UVs written back onto the input's faces) or "clamp" (the input
+        triangulation, non-positive weights clamped).
     solver: "fast" (Whitehead moves plus sparse solves with the combinatorics frozen; default)
         or "whitehead" (the paper's moves only).
     progress: progress(stage, fraction) -> None/True to go on, False to cancel (raises Cancelled).
