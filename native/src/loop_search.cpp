@@ -267,15 +267,17 @@ std::vector<Loop> handle_loops_from(const TriMesh& mesh, const Connectivity& c, 
   return kept;
 }
 
-// Tunnels for the given handles; `keep_apart` also blocks the rings around earlier tunnels so
-// their strips stay disjoint.  Empty if some handle has no tunnel.
+// Tunnels for the given handles, kept off the earlier tunnels and, at `spacing` 2, off their
+// rings, so their strips stay disjoint; at spacing 1 off their strips only (the faces of each
+// strip, as initial_foliation places it), so a tunnel may pass next to an earlier one on the
+// side away from its strip.  Empty if some handle has no tunnel.
 std::vector<Loop> tunnel_loops_for(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
-                                   const std::vector<Loop>& handles, bool keep_apart);
+                                   const std::vector<Loop>& handles, int spacing);
 
 std::vector<Loop> tunnel_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
   const auto handles = handle_loops(mesh, c, genus, o);
-  for (bool keep_apart : {true, false}) {
-    auto tunnels = tunnel_loops_for(mesh, c, genus, o, handles, keep_apart);
+  for (int spacing : {2, 1}) {
+    auto tunnels = tunnel_loops_for(mesh, c, genus, o, handles, spacing);
     if (tunnels.empty()) continue;
     try {
       initial_foliation(c, genus, tunnels);
@@ -287,27 +289,73 @@ std::vector<Loop> tunnel_loops(const TriMesh& mesh, const Connectivity& c, int g
 }
 
 std::vector<Loop> tunnel_loops_for(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
-                                   const std::vector<Loop>& handles, bool keep_apart) {
+                                   const std::vector<Loop>& handles, int spacing) {
   const auto prepared = initial_foliation(c, genus, handles).loops;
   const auto len = edge_lengths(mesh, c);
-  std::vector<Loop> tunnels;
-  std::vector<char> used(c.n_vertices, 0);  // earlier tunnels and their rings
-  for (int i = 0; i < genus; ++i) {
-    std::vector<char> odd(c.n_edges, 0), blocked = used;
-    for (int e : prepared[i].rungs) odd[e] = 1;
-    for (int j = 0; j < genus; ++j)
-      if (j != i)
-        for (int v : handles[j].vertices) blocked[v] = 1;
-    auto cycle = detail::shortest_odd_walk(c, len, odd, handles[i].vertices, blocked, true, true).vertices;
-    if (cycle.empty()) return {};
-    for (int v : cycle) {
-      used[v] = 1;
-      if (keep_apart)
-        for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) used[c.star_nbr[k]] = 1;
+  // Earlier tunnels (and their rings or strips) can wall off a later handle's way across where
+  // the mesh leaves few vertices between the handles.  A handle whose tunnel is walled off is
+  // searched first on the next attempt; at most genus attempts (a handle is moved to the front
+  // once, so no order repeats).
+  std::vector<int> order(genus);
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<char> moved(genus, 0);
+  for (int attempt = 0; attempt < genus; ++attempt) {
+    std::vector<Loop> tunnels(genus);
+    std::vector<char> used(c.n_vertices, 0);  // earlier tunnels and their rings
+    int failed = -1;
+    for (int i : order) {
+      // The shortest walk from a vertex r of handle i back to r, leaving on one side and coming
+      // back from the other (odd on the rungs), through no other handle vertex: it crosses
+      // handle i once, so in the surface cut along the handles it is one arc between the two
+      // sides of handle i.  Such arcs never disconnect the cut surface, so each later handle
+      // keeps a way across (up to room on the mesh); a walk crossing 3 times could cut it off.
+      std::vector<char> odd(c.n_edges, 0), blocked = used;
+      for (int e : prepared[i].rungs) odd[e] = 1;
+      for (const auto& H : handles)
+        for (int v : H.vertices) blocked[v] = 1;
+      detail::OddWalk best;
+      best.length = std::numeric_limits<double>::infinity();
+      for (int r : handles[i].vertices) {
+        if (used[r]) continue;
+        blocked[r] = 0;
+        auto walk = detail::shortest_odd_walk(c, len, odd, {r}, blocked, true, true, best.length);
+        blocked[r] = 1;
+        if (!walk.vertices.empty() && walk.length < best.length) best = std::move(walk);
+      }
+      auto cycle = std::move(best.vertices);
+      if (cycle.empty()) {
+        failed = i;
+        break;
+      }
+      for (int v : cycle) {
+        used[v] = 1;
+        if (spacing == 2)
+          for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) used[c.star_nbr[k]] = 1;
+      }
+      tunnels[i] = {cycle, o.weight};
+      if (spacing == 1) {  // the strips of the tunnels so far, in the order found
+        std::vector<Loop> found;
+        for (int j : order) {
+          if (!tunnels[j].vertices.empty()) found.push_back(tunnels[j]);
+          if (j == i) break;
+        }
+        try {
+          const auto prepared_found = initial_foliation(c, genus, found);
+          for (int f : prepared_found.loops.back().strip_faces)
+            for (int v : c.face_vertices[f]) used[v] = 1;
+        } catch (const Error&) {
+          failed = i;
+          break;
+        }
+      }
     }
-    tunnels.push_back({cycle, o.weight});
+    if (failed < 0) return tunnels;
+    if (failed == order.front() || moved[failed]) return {};  // walled off by the handles alone, or a cycle
+    moved[failed] = 1;
+    order.erase(std::find(order.begin(), order.end(), failed));
+    order.insert(order.begin(), failed);
   }
-  return tunnels;
+  return {};
 }
 
 // ---- Pants: split the pieces of the cut until every piece is a pair of pants. ----
