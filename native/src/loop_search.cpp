@@ -826,9 +826,29 @@ std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int ge
       }
     }
     if (best.empty()) best = std::move(fallback);
-    if (best.empty())
+    if (best.empty()) {
+      // Name the loops of the piece that is left, and those glued together among them.
+      std::string which;
+      if (piece >= 0) {
+        const PieceView pv = piece_view(c, cut, piece, 1);
+        const int g = static_cast<int>(std::max_element(pv.weight.begin(), pv.weight.end()) - pv.weight.begin());
+        std::set<int> piece_loops, glued;
+        const auto& bnd = cut.pieces[piece].boundaries;
+        for (size_t j = 0; j < bnd.size(); ++j) {
+          piece_loops.insert(bnd[j].first);
+          if (pv.weight[g] >= 3 && pv.group_of_boundary[j] == g) glued.insert(bnd[j].first);
+        }
+        auto list = [](const std::set<int>& s) {
+          std::string out;
+          for (int i : s) out += (out.empty() ? "" : ", ") + std::to_string(i);
+          return out;
+        };
+        which = ": no splitting loop fits between loops " + list(piece_loops);
+        if (!glued.empty()) which += " (loops " + list(glued) + " lie too close together for a loop to pass between them)";
+      }
       throw TopologyError("found only " + std::to_string(loops.size()) + " of " + std::to_string(3 * genus - 3) +
-                          " pants loops; give loops by hand");
+                          " pants loops" + which + "; give loops by hand");
+    }
     loops.push_back({std::move(best), o.weight});
   }
   return loops;
