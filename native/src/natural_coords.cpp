@@ -99,8 +99,10 @@ struct Working {
   std::vector<double> length;     // #E_w edge lengths (the tripod edges from the barycentric point)
   std::vector<double> F;          // #E_w
   std::vector<char> is_zero;      // #V_w
-  std::vector<int> anchor;        // #V_w: for a tripod vertex p its anchor m, else -1
-  std::vector<char> blocked;      // #E_w: tripod edges p - x with x != anchor (never cut)
+  std::vector<int> anchor;        // #V_w: for a tripod vertex p its anchor m, for a hanging zero
+                                  // vertex the vertex of its group, else -1
+  std::vector<char> blocked;      // #E_w: tripod edges p - x with x != anchor, spokes of a hanging
+                                  // vertex other than its edge to the group's vertex (never cut)
   std::vector<int> face_origin;   // #F_w -> input face
   std::vector<int> tripod_of_face;  // #F_in: tripod vertex of a split face, else -1
   std::vector<char> collapsed;    // #F_w: zero area in the flat metric (between merged zeros): no v energy
@@ -205,9 +207,18 @@ Connectivity split_zero_faces(const Connectivity& conn, const std::vector<double
   return c;
 }
 
+// A zero vertex merged into a coincident zero vertex (stage 5): it hangs on the cut by one edge
+// to the group's vertex, like a tripod vertex on its anchor.
+struct Hanging {
+  int vertex = -1, anchor = -1, edge = -1;  // input vertex, the group's vertex, the input edge joining them
+};
+
 // collapsed: (input face, a, b): the sub-triangle of that split face holding corners a and b.
+// hanging: each such vertex's other spokes are blocked, and the two faces of its edge (zero area
+// in the flat metric: both ends are one point) are collapsed.
 Working build_working(const Connectivity& conn, const std::vector<double>& len, const std::vector<double>& F,
-                      const std::vector<ZeroPoint>& zeros, const std::vector<std::array<int, 3>>& collapsed) {
+                      const std::vector<ZeroPoint>& zeros, const std::vector<std::array<int, 3>>& collapsed,
+                      const std::vector<Hanging>& hanging) {
   Working w;
   w.conn = split_zero_faces(conn, len, zeros, w.length, w.tripod_of_face);
   const Connectivity& c = w.conn;
@@ -249,6 +260,15 @@ Working build_working(const Connectivity& conn, const std::vector<double>& len, 
       if (corner_of(c, g, a) >= 0 && corner_of(c, g, b) >= 0) w.collapsed[g] = 1, found = true;
     }
     if (!found) throw SolverError("working mesh: face " + str(f) + " has no sub-triangle at " + str(a) + ", " + str(b));
+  }
+  for (const Hanging& h : hanging) {
+    const auto& ev = c.edge_vertices[h.edge];
+    if (!w.is_zero[h.anchor] || !((ev[0] == h.vertex && ev[1] == h.anchor) || (ev[1] == h.vertex && ev[0] == h.anchor)))
+      throw SolverError("working mesh: edge " + str(h.edge) + " does not join zero vertices " + str(h.vertex) + " and " + str(h.anchor));
+    w.is_zero[h.vertex] = 1;  // a zero of F (its ZeroPoint names the group's vertex): a leaf of the cut
+    w.anchor[h.vertex] = h.anchor;
+    for (int k = c.star_begin[h.vertex]; k < c.star_begin[h.vertex + 1]; ++k) w.blocked[c.star_spoke[k]] = c.star_spoke[k] != h.edge;
+    for (int g : c.edge_faces[h.edge]) w.collapsed[g] = 1;
   }
   return w;
 }
@@ -977,10 +997,10 @@ struct Stages {
 Stages run_stages(const Connectivity& conn, const std::vector<double>& len, const std::vector<double>& F,
                   const std::vector<ZeroPoint>& zeros, double tau, double tol, double Fmax, VMethod method,
                   const std::vector<double>& alpha, const std::vector<std::array<int, 3>>& collapsed,
-                  const std::vector<char>& keep) {
+                  const std::vector<Hanging>& hanging, const std::vector<char>& keep) {
   Stages s;
   s.method = method;
-  s.w = build_working(conn, len, F, zeros, collapsed);
+  s.w = build_working(conn, len, F, zeros, collapsed, hanging);
   const Working& w = s.w;
   const Connectivity& wc = w.conn;
   s.cut = cut_graph(w, keep);
@@ -1089,8 +1109,11 @@ bool transport(const Stages& s, int x, int p, const std::map<int, Uv>& fixed, st
     const int nb = wc.star_nbr[b + k];
     Uv next;
     if (nb < static_cast<int>(s.w.anchor.size()) && s.w.anchor[nb] == x) {
+      // A slit (tripod vertex or hanging zero vertex nb, one chart): the rotation by 180 degrees
+      // about its UV at an odd zero, the identity at an even one (its UV is the fixed point).
       const Uv Q = tripod_uv(s, nb);
-      next = {2.0 * Q[0] - value[0], 2.0 * Q[1] - value[1]};
+      if (s.arcs[a].sign < 0) next = {2.0 * Q[0] - value[0], 2.0 * Q[1] - value[1]};
+      else next = value;
     } else {
       const double sg = s.arcs[a].sign;
       next = {s.z[d][0] + sg * (value[0] - s.z[prev][0]), s.z[d][1] + sg * (value[1] - s.z[prev][1])};
@@ -1227,10 +1250,15 @@ std::vector<int> copies_next_to(const Stages& s, int x, int p) {
 
 // Zeros that are one point of the flat metric (Sec. "coincident zeros" of the header): pairs of
 // zeros whose supports share an input vertex x (a corner of a zero face, or the zero vertex
-// itself) and whose natural coordinates, carried around x into one chart, agree within tol.
-// Returns the clusters (union of such pairs) of two or more zeros, members ascending.
+// itself) and whose natural coordinates, carried around x into one chart, agree within tol; and
+// pairs of zero vertices joined by an input edge whose two ends agree within tol in the chart of
+// a face of that edge (a saddle connection of length 0: F on the edge is then 0 too, but F ~ 0
+// alone allows a saddle connection of positive length along the leaf, v apart).
+// Returns the clusters (union of such pairs) of two or more zeros, members ascending; links gets
+// the vertex pairs as (edge, zero i, zero j), i < j, by edge index.
 std::vector<std::vector<int>> coincident_clusters(const Connectivity& conn, const Stages& s,
-                                                  const std::vector<ZeroPoint>& zeros, double tol) {
+                                                  const std::vector<ZeroPoint>& zeros, double tol,
+                                                  std::vector<std::array<int, 3>>& links) {
   const int nz = static_cast<int>(zeros.size());
   auto split = [&](int i) { return zeros[i].in_face && !zeros[i].snapped; };
   auto support = [&](int i) {
@@ -1239,9 +1267,32 @@ std::vector<std::vector<int>> coincident_clusters(const Connectivity& conn, cons
   };
   DisjointSets ds(nz);
   bool any = false;
+  links.clear();
+  {
+    std::map<int, std::vector<int>> at_vertex;  // input vertex -> the (vertex or snapped) zeros there
+    for (int i = 0; i < nz; ++i)
+      if (!split(i)) at_vertex[zeros[i].vertex].push_back(i);
+    const Connectivity& wc = s.w.conn;
+    for (int e = 0; e < conn.n_edges; ++e) {
+      const int a = conn.edge_vertices[e][0], b = conn.edge_vertices[e][1];
+      const auto ia = at_vertex.find(a), ib = at_vertex.find(b);
+      if (ia == at_vertex.end() || ib == at_vertex.end()) continue;
+      // Both ends in one chart: a working face of e (input edges keep their index).
+      const int f = wc.edge_faces[e][0];
+      const Uv& za = s.z[s.disk.corner[f][corner_of(wc, f, a)]];
+      const Uv& zb = s.z[s.disk.corner[f][corner_of(wc, f, b)]];
+      if (!(std::hypot(za[0] - zb[0], za[1] - zb[1]) <= tol)) continue;
+      for (int i : ia->second)
+        for (int j : ib->second) {
+          links.push_back({e, std::min(i, j), std::max(i, j)});
+          ds.unite(i, j);
+          any = true;
+        }
+    }
+  }
   std::vector<std::pair<int, Uv>> vals;
   for (int i = 0; i < nz; ++i) {
-    if (!split(i)) continue;  // every pair has a split face zero i (two zero vertices: not handled)
+    if (!split(i)) continue;  // every other pair has a split face zero i
     const int pi = s.w.tripod_of_face[zeros[i].face];
     const Uv Pi = tripod_uv(s, pi);
     const std::vector<int> si = support(i);
@@ -1285,10 +1336,12 @@ std::vector<std::vector<int>> coincident_clusters(const Connectivity& conn, cons
 // conformal energy sum_t area_t |grad v - J grad u|^2 (LSCM with a fixed boundary).  Each free
 // vertex y has one unknown z_y in a reference chart and every corner of y is
 // s_c z_y + c_c, with s_c, c_c its fixed chart change, so the seam transitions stay exact.
+// always_free: vertices that are unknowns whatever `rings` is (the hanging zero vertices of
+// merged groups, which sit on their group's vertex in natural coordinates).
 void relax_anchors(const Connectivity& conn, const std::vector<double>& len, const std::vector<char>& fixed_vertex,
-                   const std::vector<int>& anchors, const std::vector<int>& seam_arc, const std::vector<SeamArc>& arcs,
-                   int rings, std::vector<std::array<std::array<double, 2>, 3>>& corner_uv) {
-  if (rings <= 0 || anchors.empty()) return;
+                   const std::vector<int>& anchors, const std::vector<int>& always_free, const std::vector<int>& seam_arc,
+                   const std::vector<SeamArc>& arcs, int rings, std::vector<std::array<std::array<double, 2>, 3>>& corner_uv) {
+  if ((rings <= 0 || anchors.empty()) && always_free.empty()) return;
   std::vector<int> ring(conn.n_vertices, -1);
   std::vector<int> queue;
   for (int m : anchors) ring[m] = 0, queue.push_back(m);
@@ -1299,9 +1352,11 @@ void relax_anchors(const Connectivity& conn, const std::vector<double>& len, con
       if (ring[conn.star_nbr[k]] < 0) ring[conn.star_nbr[k]] = ring[v] + 1, queue.push_back(conn.star_nbr[k]);
   }
   std::vector<int> unknown(conn.n_vertices, -1);
+  std::vector<char> free_anyway(conn.n_vertices, 0);
+  for (int v : always_free) free_anyway[v] = 1;
   int n = 0;
   for (int v = 0; v < conn.n_vertices; ++v)
-    if (ring[v] >= 1 && !fixed_vertex[v]) unknown[v] = n++;
+    if ((ring[v] >= 1 && ring[v] <= std::max(rings, 0) && !fixed_vertex[v]) || free_anyway[v]) unknown[v] = n++;
   if (n == 0) return;
   // Chart change of every corner of a free vertex: walk its star, crossing seam spokes.
   std::vector<std::array<double, 3>> sign(conn.n_faces, {1.0, 1.0, 1.0});
@@ -1606,7 +1661,7 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
 
   // ---- stages 1-4 (decisions on the exact lsq coordinates) ---------------------------------
   const double tol = opts.consistency_tolerance * Fmax;
-  Stages st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, {}, keep);
+  Stages st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, {}, {}, keep);
 
   // ---- coincident zeros: one zero of the summed index at one input vertex -----------------
   // Each group is placed at one input vertex: the face zeros of a group share their anchor.
@@ -1615,15 +1670,64 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
     std::vector<int> faces;    // the split face zeros among them (indices into out.zeros)
     int fixed = -1;            // a zero vertex of the group: the group sits there
     std::vector<int> candidates;  // input vertices it may sit at (when not fixed)
+    std::vector<Hanging> hanging;  // zero vertices only: the members other than `fixed`
   };
   std::vector<Group> groups;
   std::vector<int> group_of(out.zeros.size(), -1);
+  auto not_merged = [&](const std::vector<int>& cl, const std::string& why) {
+    std::string ids;
+    for (int i : cl) ids += (ids.empty() ? "" : ", ") + str(i);
+    out.warnings.push_back("zeros " + ids + " coincide in natural coordinates but are not merged (" + why +
+                           "): faces between them may collapse");
+  };
   if (opts.merge_coincident_zeros) {
-    for (const auto& cl : coincident_clusters(conn, st, out.zeros, opts.coincidence_tolerance * st.uv_scale)) {
+    std::vector<std::array<int, 3>> links;  // (edge, zero, zero): zero vertices with coincident ends
+    for (const auto& cl : coincident_clusters(conn, st, out.zeros, opts.coincidence_tolerance * st.uv_scale, links)) {
       Group g;
       g.members = cl;
       std::vector<int> at_vertex;
       for (int i : cl) (split(i) ? g.faces : at_vertex).push_back(i);
+      if (g.faces.empty()) {
+        // Zero vertices only, joined by saddle connections of length 0.  The group sits at a
+        // member joined to every other one by such an edge; the others hang on the cut by that
+        // edge (the lowest index if several), like tripod vertices on their anchor.  Among those
+        // members, the one of highest valence (then the lowest vertex index): its ring has to
+        // wrap the merged cone, (2 - index) pi, with every ring edge subtending less than pi.
+        std::set<int> vertices;
+        for (int i : cl) vertices.insert(out.zeros[i].vertex);
+        if (vertices.size() != cl.size()) {
+          not_merged(cl, "two of them sit at one vertex");
+          continue;
+        }
+        auto link_edge = [&](int x, int y) {  // lowest coincident edge joining vertices x and y
+          int best = -1;
+          for (const auto& [e, i, j] : links) {
+            const int vi = out.zeros[i].vertex, vj = out.zeros[j].vertex;
+            if (((vi == x && vj == y) || (vi == y && vj == x)) && (best < 0 || e < best)) best = e;
+          }
+          return best;
+        };
+        int root = -1;
+        for (int x : vertices) {
+          bool joined = true;
+          for (int y : vertices)
+            if (y != x && link_edge(x, y) < 0) joined = false;
+          if (!joined) continue;
+          if (root < 0 || conn.valence(x) > conn.valence(root)) root = x;
+        }
+        if (root < 0) {
+          not_merged(cl, "no one of them is joined to all the others by an edge");
+          continue;
+        }
+        g.fixed = root;
+        for (int i : cl) {
+          const int y = out.zeros[i].vertex;
+          if (y != root) g.hanging.push_back({y, root, link_edge(root, y)});
+        }
+        for (int i : cl) group_of[i] = static_cast<int>(groups.size());
+        groups.push_back(std::move(g));
+        continue;
+      }
       // The vertices common to every split face of the group.
       std::vector<int> common(conn.face_vertices[out.zeros[g.faces[0]].face].begin(),
                               conn.face_vertices[out.zeros[g.faces[0]].face].end());
@@ -1645,10 +1749,7 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
         if (g.candidates.empty()) why = "their zero faces share no free vertex";
       }
       if (!why.empty()) {
-        std::string ids;
-        for (int i : cl) ids += (ids.empty() ? "" : ", ") + str(i);
-        out.warnings.push_back("zeros " + ids + " coincide in natural coordinates but are not merged (" + why +
-                               "): faces between them may collapse");
+        not_merged(cl, why);
         continue;
       }
       for (int i : cl) group_of[i] = static_cast<int>(groups.size());
@@ -1679,8 +1780,15 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
     anchored[x] = 1;
   };
   std::vector<std::array<int, 3>> collapsed;  // sub-triangles of zero area (see below)
+  std::vector<Hanging> hanging;  // of every zero-vertex group
   for (Group& g : groups) {
     if (g.members.size() < 2) continue;
+    if (g.faces.empty()) {
+      // One zero at the group's vertex: every member reports it, there.
+      for (int i : g.members) out.zeros[i].vertex = g.fixed, out.zeros[i].position = point(g.fixed);
+      hanging.insert(hanging.end(), g.hanging.begin(), g.hanging.end());
+      continue;
+    }
     int x = g.fixed;
     if (x < 0) {
       double best = std::numeric_limits<double>::infinity();
@@ -1769,8 +1877,8 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
   // The sub-triangles between that point and the shared edge (or the merged zero vertex) are
   // segments in the flat metric (a saddle connection of length 0): no v energy there.  The
   // coincidences stay: the holonomy forces them.
-  if (changed || !collapsed.empty() || opts.v_method != VMethod::Lsq)
-    st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, opts.v_method, alpha, collapsed, keep);
+  if (changed || !collapsed.empty() || !hanging.empty() || opts.v_method != VMethod::Lsq)
+    st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, opts.v_method, alpha, collapsed, hanging, keep);
   const Working& w = st.w;
   const Connectivity& wc = w.conn;
   const Disk& disk = st.disk;
@@ -1799,10 +1907,22 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
     zp.uv = z[disk.corner[f][corner_of(wc, f, zp.vertex)]];
   }
   for (const Group& g : groups) {
-    const int x = out.zeros[g.faces[0]].vertex;
-    // Classes of copies of x joined by a member's slit (its two sides).  Each class is one
-    // value: the mean of the members' UVs next to it (and of the zero vertex's copies in it);
-    // they agree to rounding for lsq (checked), to the dual's seam error for the dual.
+    const int x = g.faces.empty() ? g.fixed : out.zeros[g.faces[0]].vertex;
+    // The group's slits: the working vertex hanging on x (a member's tripod vertex, or a hanging
+    // zero vertex) and the copies of x on its two sides.
+    std::vector<std::pair<int, std::vector<int>>> slits;
+    for (int i : g.faces) {
+      const int p = w.tripod_of_face[out.zeros[i].face];
+      slits.push_back({p, copies_next_to(st, x, p)});
+    }
+    for (const Hanging& h : g.hanging) {
+      std::vector<int> cs;
+      for (int f : wc.edge_faces[h.edge]) cs.push_back(disk.corner[f][corner_of(wc, f, x)]);
+      slits.push_back({h.vertex, cs});
+    }
+    // Classes of copies of x joined by a slit (its two sides).  Each class is one value: the mean
+    // of the members' UVs next to it (and of the zero vertex's copies in it); they agree to
+    // rounding for lsq (checked), to the dual's seam error for the dual.
     std::map<int, int> parent;
     std::function<int(int)> find = [&](int d) { return parent[d] == d ? d : parent[d] = find(parent[d]); };
     for (int k = wc.star_begin[x]; k < wc.star_begin[x + 1]; ++k) {
@@ -1810,19 +1930,14 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
       const int d = disk.corner[f][corner_of(wc, f, x)];
       parent[d] = d;
     }
-    for (int i : g.faces) {
-      const auto cs = copies_next_to(st, x, w.tripod_of_face[out.zeros[i].face]);
+    for (const auto& [p, cs] : slits)
       for (int d : cs) {
         if (!parent.count(d)) throw SolverError("anchor " + str(x) + ": a copy next to its zero is not around it");
         const int a = find(cs[0]), b = find(d);
         if (a != b) parent[std::max(a, b)] = std::min(a, b);
       }
-    }
     std::map<int, std::vector<Uv>> samples;  // class root -> UVs of the zero seen from it
-    for (int i : g.faces) {
-      const int p = w.tripod_of_face[out.zeros[i].face];
-      samples[find(copies_next_to(st, x, p)[0])].push_back(tripod_uv(st, p));
-    }
+    for (const auto& [p, cs] : slits) samples[find(cs[0])].push_back(tripod_uv(st, p));
     if (g.fixed >= 0)
       for (const auto& [d, root] : parent)
         if (samples.count(find(d))) samples[find(d)].push_back(z[d]);
@@ -1851,6 +1966,8 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
       corner_value[i] = C;
       out.zeros[i].uv = C;
     }
+    if (g.faces.empty())  // a zero-vertex group: one UV for all members, seen from the first slit
+      for (int i : g.members) out.zeros[i].uv = fixed.at(slits[0].second[0]);
     for (const auto& [d, v] : val) {
       has_anchor_value[d] = 1;
       anchor_value[d] = v;
@@ -1903,14 +2020,18 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
     }
   }
 
-  // Seam: working cut edges that are input edges (the tripod edges p - m drop out).
+  // Seam: working cut edges that are input edges, except the slits: the tripod edges p - m and
+  // the edges a hanging zero vertex hangs by (its two sides hold the group's UV at the group's
+  // vertex, and the hanging vertex has one chart, so the two faces agree across it).
+  std::vector<char> hanging_edge(conn.n_edges, 0);
+  for (const Hanging& h : hanging) hanging_edge[h.edge] = 1;
   out.seam_arc_of_edge.assign(conn.n_edges, -1);
   for (const Arc& a : arcs) {
     SeamArc s;
     s.sign = a.sign;
     s.offset = {a.cu, a.cv};
     for (size_t i = 0; i < a.edges.size(); ++i) {
-      if (a.edges[i] >= conn.n_edges) continue;  // p - m
+      if (a.edges[i] >= conn.n_edges || hanging_edge[a.edges[i]]) continue;  // p - m, or a hanging vertex's edge
       if (s.vertices.empty()) s.vertices.push_back(a.vertices[i]);
       else if (s.vertices.back() != a.vertices[i]) throw SolverError("seam arc is broken by a tripod edge inside it");
       s.edges.push_back(a.edges[i]);
@@ -1933,13 +2054,20 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
 
   // ---- conformal relaxation around the anchors ------------------------------------------
   {
+    // A hanging zero vertex sits on its group's vertex in natural coordinates (the faces of its
+    // edge are segments there): it is always an unknown, whatever anchor_relax_rings is.
     std::vector<char> fixed(conn.n_vertices, 0);
-    std::vector<int> anchors;
+    std::vector<int> anchors, always_free;
     for (const auto& zp : out.zeros) {
       fixed[zp.vertex] = 1;
       if (zp.in_face && !zp.snapped) anchors.push_back(zp.vertex);
     }
-    relax_anchors(conn, len, fixed, anchors, out.seam_arc_of_edge, out.seam_arcs, opts.anchor_relax_rings, out.corner_uv);
+    for (const Hanging& h : hanging) {
+      anchors.push_back(h.anchor);
+      always_free.push_back(h.vertex);
+    }
+    relax_anchors(conn, len, fixed, anchors, always_free, out.seam_arc_of_edge, out.seam_arcs, opts.anchor_relax_rings,
+                  out.corner_uv);
   }
 
   // ---- metrics, with the orientation that makes most faces positive -----------------------

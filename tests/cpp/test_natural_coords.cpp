@@ -1062,3 +1062,110 @@ TEST(NaturalCoordsLengths, Genus2IntrinsicTriangulationWithMultiEdges) {
             << " " << r.metrics.qc_max << ", flipped " << r.metrics.flipped_faces << " of " << f.working.conn.n_faces << "\n";
 }
 
+
+// Two simple zero VERTICES joined by an edge whose ends coincide in natural coordinates (F there
+// 3e-18, the UVs equal to rounding): a double zero split by the discretization along a saddle
+// connection of length 0, here on the intrinsic triangulation of the genus-2 r16 surface with a
+// third of its edges flipped, automatic loops.  Unmerged, the two faces of that edge collapse
+// (qc_max 3.4e15).  Merged: one zero of index -2 at one of them (valences tie at 6: the lower
+// index), the other hangs on the cut by the edge and is relaxed off the zero.  Measured: qc
+// mean/p95/max 1.178 / 1.579 / 8.04, 5 flipped faces of 3516 (5 unmerged as well; one of them at
+// the merged zero, whose angle sum is 2 pi: the fold of the header's known limits), transition
+// 1e-15; with anchor_relax_rings = 0, qc_max 12.3; the dual v qc_max 56, 1 flipped.
+TEST(NaturalCoordsLengths, AdjacentZeroVerticesMergeIntoOneDoubleZero) {
+  TriMesh bad = generate_surface({2, 16});
+  ASSERT_GT(flip_edges(bad, 3, 2.0), 300);
+  const auto L = test::load_tri_mesh(bad);
+  FoliateOptions o;
+  o.diffusion.tolerance = 1e-7;
+  o.triangulation = Triangulation::IntrinsicDelaunay;
+  const auto f = foliate(L.mesh, L.report, automatic_loops(L.mesh, build_connectivity(L.mesh), 2), o);
+  ASSERT_TRUE(f.diffusion.converged);
+  ASSERT_TRUE(f.working_singularities.poles.empty());
+  const auto& c = f.working.conn;
+  // The case this test is about: an edge joining two simple zero vertices, F ~ 0 on it.
+  std::vector<int> simple_vertices;
+  for (const Singularity& z : f.working_singularities.zeros)
+    if (!z.is_face && z.index == -1) simple_vertices.push_back(z.id);
+  int edge = -1;
+  for (int e = 0; e < c.n_edges; ++e) {
+    const auto& ev = c.edge_vertices[e];
+    if (std::count(simple_vertices.begin(), simple_vertices.end(), ev[0]) &&
+        std::count(simple_vertices.begin(), simple_vertices.end(), ev[1]))
+      edge = e;
+  }
+  ASSERT_GE(edge, 0) << "no two adjacent simple zero vertices any more: the test no longer tests the merge";
+  const int a = c.edge_vertices[edge][0], b = c.edge_vertices[edge][1];
+  EXPECT_LT(f.working_values[edge], f.tau);
+
+  // Unmerged: the faces of the edge collapse.
+  NaturalCoordsOptions no_merge;
+  no_merge.merge_coincident_zeros = false;
+  double qc_unmerged = std::numeric_limits<double>::infinity();
+  try {
+    qc_unmerged = run_working(L.mesh, f, no_merge).metrics.qc_max;
+  } catch (const SolverError&) {
+    // an exactly degenerate UV face
+  }
+  EXPECT_GT(qc_unmerged, 1e6);
+
+  const auto r = run_working(L.mesh, f);
+  expect_structure_on(c, r, 2);
+  EXPECT_TRUE(r.warnings.empty());
+  int merged = -1;
+  for (int k = 0; k < static_cast<int>(r.output_zeros.size()); ++k)
+    if (r.output_zeros[k].members.size() > 1) {
+      EXPECT_LT(merged, 0) << "one merged zero only";
+      merged = k;
+    }
+  ASSERT_GE(merged, 0);
+  const OutputZero& oz = r.output_zeros[merged];
+  ASSERT_EQ(oz.members.size(), 2u);
+  EXPECT_EQ(oz.index, -2);
+  EXPECT_TRUE(oz.vertex == a || oz.vertex == b);
+  EXPECT_EQ(oz.vertex, c.valence(a) == c.valence(b) ? std::min(a, b) : c.valence(a) > c.valence(b) ? a : b);
+  const int other = oz.vertex == a ? b : a;
+  for (int m : oz.members) {
+    EXPECT_FALSE(r.zeros[m].in_face);
+    EXPECT_EQ(r.zeros[m].index, -1);
+    EXPECT_EQ(r.zeros[m].vertex, oz.vertex);
+    EXPECT_EQ(r.zeros[m].uv, oz.uv);
+  }
+  // The edge is not a seam edge; the other vertex is a regular vertex of the map, off the seam
+  // (its only cut edge was that one), and the faces of the edge are open.
+  EXPECT_LT(r.seam_arc_of_edge[edge], 0);
+  for (int k = c.star_begin[other]; k < c.star_begin[other + 1]; ++k) EXPECT_LT(r.seam_arc_of_edge[c.star_spoke[k]], 0);
+  EXPECT_NEAR(uv_angle_sum(c, r, other), 2.0 * M_PI, 1e-9);
+  for (int g : c.edge_faces[edge]) {
+    const auto& q = r.corner_uv[g];
+    const double za = std::hypot(q[corner_of(c, g, a)][0] - q[corner_of(c, g, b)][0], q[corner_of(c, g, a)][1] - q[corner_of(c, g, b)][1]);
+    EXPECT_GT(za, 0.0);
+  }
+  const auto& m = r.metrics;
+  EXPECT_LT(m.qc_max, 20.0);     // measured 8.04
+  EXPECT_LT(m.qc_mean, 1.25);    // measured 1.178
+  EXPECT_LE(m.flipped_faces, 5);  // measured 5, as unmerged
+  EXPECT_LE(flipped_around(c, r, oz.vertex), 1);
+  EXPECT_LT(m.seam_transition_error_max, 1e-9);
+
+  // The hanging vertex is moved off the zero also without the anchor relaxation.
+  NaturalCoordsOptions no_relax;
+  no_relax.anchor_relax_rings = 0;
+  const auto r0 = run_working(L.mesh, f, no_relax);
+  expect_structure_on(c, r0, 2);
+  EXPECT_LT(r0.metrics.qc_max, 30.0);  // measured 12.3
+
+  // The dual v: the same merge and topology, not exactly seamless.
+  NaturalCoordsOptions dual;
+  dual.v_method = VMethod::Dual;
+  dual.dual_weights = f.alpha;
+  const auto d = run_working(L.mesh, f, dual);
+  EXPECT_TRUE(d.cut.is_disk());
+  EXPECT_EQ(d.output_zeros.size(), r.output_zeros.size());
+  EXPECT_LT(d.metrics.qc_max, 200.0);  // measured 56
+  EXPECT_LT(d.metrics.seam_transition_error_max, 2e-3);  // measured 1.9e-4
+  std::cout << "  bad genus-2 r16 intrinsic, adjacent zero vertices " << a << " - " << b << " (F " << f.working_values[edge]
+            << ") merged at " << oz.vertex << ": qc mean/p95/max " << m.qc_mean << " " << m.qc_p95 << " " << m.qc_max
+            << ", flipped " << m.flipped_faces << " (unmerged qc_max " << qc_unmerged << "); no relaxation qc_max "
+            << r0.metrics.qc_max << "; dual qc_max " << d.metrics.qc_max << ", flipped " << d.metrics.flipped_faces << "\n";
+}

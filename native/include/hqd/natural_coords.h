@@ -90,9 +90,22 @@
 //     prongs meet (on the shared edge (a, b), x_a from a; or the zero vertex: their barycentric
 //     coordinates, hence the tripod edges' lengths), the sub-triangles between that point and
 //     the edge (or vertex) have zero area in the flat metric and get no lsq energy, and all
-//     members hang on the group's vertex, so the output cut passes through it.  Clusters with
-//     no such vertex (two zero vertices, or zero faces sharing no free vertex) are not merged and
-//     named in `warnings`.
+//     members hang on the group's vertex, so the output cut passes through it.
+//     Two or more zero VERTICES joined by input edges whose two ends coincide in natural
+//     coordinates (within `coincidence_tolerance`, compared in the chart of a face of the edge;
+//     F on the edge is then ~0 too, but F ~ 0 alone is only a saddle connection along a leaf,
+//     possibly of positive length in v) are such a group as well.  It sits at a member joined to
+//     every other one by such an edge -- among those, the one of highest valence (then the lowest
+//     index), whose ring has the most edges to wrap the merged cone.  Every other member hangs on
+//     the cut by that edge only (its other spokes are never cut), exactly like a tripod vertex on
+//     its anchor: across the slit the transition is the rotation about its UV, the faces of the
+//     edge are segments in the flat metric and get no lsq energy, the copies of the group's
+//     vertex on both sides hold the group's UV, and the edge is not a seam edge of the output.
+//     The hanging vertex is then a regular vertex of the map with one chart; it sits on the
+//     group's point in natural coordinates, so the relaxation of stage 6 always moves it (also
+//     with anchor_relax_rings = 0), which opens the faces of its edge.  Clusters that cannot be
+//     merged (two zero vertices with zero faces, zero faces sharing no free vertex, zero vertices
+//     none of which is joined to all the others) are named in `warnings`.
 //  6. Output on the input mesh.  The seam is the cut minus the edges p - m.  A linear triangle
 //     cannot hold the cone point of a zero in its interior (the 3 pi cone of a simple zero): the
 //     sub-triangles' corners at the anchor m do NOT agree (they differ by the point reflection
@@ -119,7 +132,9 @@
 // a; b lies "behind" the cone as seen from a, and the two faces on the edge cannot both wrap it
 // (a 4 pi cone needs each ring edge to subtend < pi): on the procedural genus-2 surface one of
 // them flips (its cone angle in the output is 2 pi plus that fold, not 4 pi); the anchor
-// relaxation, linear with the outside fixed, does not untangle it.
+// relaxation, linear with the outside fixed, does not untangle it.  The same holds for two
+// merged zero vertices: on the flipped genus-2 surface of the tests one face at the merged zero
+// folds (angle sum 2 pi), against two collapsed faces (qc_max 3e15) unmerged.
 
 // Conventions:  corner i of face f is conn.face_vertices[f][i].  UV units: u is in the units of
 // F (a loop of weight w has u-period w).  Orientation: the map preserves the faces' orientation
@@ -200,7 +215,8 @@ struct ZeroPoint {
                                                      ///< corner order of conn.face_vertices[face]
   std::array<double, 3> tripod{0.0, 0.0, 0.0};       ///< in_face: tripod values x_i per corner
   std::array<double, 3> position{0.0, 0.0, 0.0};     ///< position from the vertex positions given (the
-                                                     ///< vertex, or barycentric in the face)
+                                                     ///< vertex, or barycentric in the face; merged
+                                                     ///< zero vertices: the group's vertex)
   std::array<double, 2> uv{0.0, 0.0};  ///< the zero's UV (in the chart of `face`, or of one corner of `vertex`)
   int output_zero = -1;  ///< index into NaturalCoordsResult::output_zeros of the zero of the map it is part of
 };
