@@ -1272,6 +1272,8 @@ std::vector<std::vector<int>> coincident_clusters(const Connectivity& conn, cons
     std::map<int, std::vector<int>> at_vertex;  // input vertex -> the (vertex or snapped) zeros there
     for (int i = 0; i < nz; ++i)
       if (!split(i)) at_vertex[zeros[i].vertex].push_back(i);
+    for (const auto& [x, here] : at_vertex)  // one point already (a snapped face zero at a zero vertex)
+      for (size_t k = 1; k < here.size(); ++k) ds.unite(here[0], here[k]), any = true;
     const Connectivity& wc = s.w.conn;
     for (int e = 0; e < conn.n_edges; ++e) {
       const int a = conn.edge_vertices[e][0], b = conn.edge_vertices[e][1];
@@ -1695,10 +1697,6 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
         // wrap the merged cone, (2 - index) pi, with every ring edge subtending less than pi.
         std::set<int> vertices;
         for (int i : cl) vertices.insert(out.zeros[i].vertex);
-        if (vertices.size() != cl.size()) {
-          not_merged(cl, "two of them sit at one vertex");
-          continue;
-        }
         auto link_edge = [&](int x, int y) {  // lowest coincident edge joining vertices x and y
           int best = -1;
           for (const auto& [e, i, j] : links) {
@@ -1707,23 +1705,30 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
           }
           return best;
         };
+        // A snapped face zero stays at a corner of its face: its vertex comes first.
+        std::set<int> snapped_at;
+        for (int i : cl)
+          if (out.zeros[i].snapped) snapped_at.insert(out.zeros[i].vertex);
         int root = -1;
+        auto key = [&](int x) { return std::make_pair(static_cast<int>(snapped_at.count(x)), conn.valence(x)); };
         for (int x : vertices) {
           bool joined = true;
           for (int y : vertices)
             if (y != x && link_edge(x, y) < 0) joined = false;
           if (!joined) continue;
-          if (root < 0 || conn.valence(x) > conn.valence(root)) root = x;
+          if (root < 0 || key(x) > key(root)) root = x;
         }
         if (root < 0) {
           not_merged(cl, "no one of them is joined to all the others by an edge");
           continue;
         }
-        g.fixed = root;
-        for (int i : cl) {
-          const int y = out.zeros[i].vertex;
-          if (y != root) g.hanging.push_back({y, root, link_edge(root, y)});
+        if (snapped_at.size() > 1 || (snapped_at.size() == 1 && !snapped_at.count(root))) {
+          not_merged(cl, "a snapped face zero would leave its face");
+          continue;
         }
+        g.fixed = root;
+        for (int y : vertices)
+          if (y != root) g.hanging.push_back({y, root, link_edge(root, y)});
         for (int i : cl) group_of[i] = static_cast<int>(groups.size());
         groups.push_back(std::move(g));
         continue;
@@ -1966,8 +1971,11 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
       corner_value[i] = C;
       out.zeros[i].uv = C;
     }
-    if (g.faces.empty())  // a zero-vertex group: one UV for all members, seen from the first slit
-      for (int i : g.members) out.zeros[i].uv = fixed.at(slits[0].second[0]);
+    if (g.faces.empty()) {  // a zero-vertex group: one UV for all members, seen from the first slit
+      const int f0 = wc.star_face[wc.star_begin[x]];
+      const Uv C = slits.empty() ? z[disk.corner[f0][corner_of(wc, f0, x)]] : fixed.at(slits[0].second[0]);
+      for (int i : g.members) out.zeros[i].uv = C;
+    }
     for (const auto& [d, v] : val) {
       has_anchor_value[d] = 1;
       anchor_value[d] = v;

@@ -94,8 +94,10 @@
 //     Two or more zero VERTICES joined by input edges whose two ends coincide in natural
 //     coordinates (within `coincidence_tolerance`, compared in the chart of a face of the edge;
 //     F on the edge is then ~0 too, but F ~ 0 alone is only a saddle connection along a leaf,
-//     possibly of positive length in v) are such a group as well.  It sits at a member joined to
-//     every other one by such an edge -- among those, the one of highest valence (then the lowest
+//     possibly of positive length in v) are such a group as well, and so are zeros at one vertex
+//     (a face zero snapped to a corner that is a zero vertex).  It sits at a member joined to
+//     every other one by such an edge -- among those, one holding a snapped face zero (which
+//     must stay at a corner of its face), then the one of highest valence (then the lowest
 //     index), whose ring has the most edges to wrap the merged cone.  Every other member hangs on
 //     the cut by that edge only (its other spokes are never cut), exactly like a tripod vertex on
 //     its anchor: across the slit the transition is the rotation about its UV, the faces of the
@@ -105,8 +107,10 @@
 //     group's point in natural coordinates, so the relaxation of stage 6 always moves it (also
 //     with anchor_relax_rings = 0), which opens the faces of its edge.  Clusters that cannot be
 //     merged (two zero vertices with zero faces, zero faces sharing no free vertex, zero vertices
-//     none of which is joined to all the others) are named in `warnings`.
-//  6. Output on the input mesh.  The seam is the cut minus the edges p - m.  A linear triangle
+//     none of which is joined to all the others, a snapped face zero that would leave its face)
+//     are named in `warnings`.
+//  6. Output on the input mesh.  The seam is the cut minus the edges p - m (and the edges of
+//     hanging zero vertices, 5).  A linear triangle
 //     cannot hold the cone point of a zero in its interior (the 3 pi cone of a simple zero): the
 //     sub-triangles' corners at the anchor m do NOT agree (they differ by the point reflection
 //     about p's UV).  So the output moves each face zero (each group) onto its anchor: every
@@ -118,7 +122,7 @@
 //     coordinates.  The anchor of a single face zero is the corner (not holding another zero)
 //     whose choice flips fewest and distorts least the faces around the face's corners (start:
 //     the smallest tripod value).  Then the UVs within `anchor_relax_rings` rings of each anchor
-//     are relaxed conformally (LSCM energy, zeros and the outside fixed, seam transitions kept
+//     (and of each merged group of zero vertices; its hanging vertices always) are relaxed conformally (LSCM energy, zeros and the outside fixed, seam transitions kept
 //     exactly).  With lsq the result is exactly seamless on the input mesh: across every
 //     non-seam edge the two faces have bit-identical (u, v) at each endpoint; across every seam
 //     edge uv' = s uv + c (up to the closedness residual of F, ~1e-12).  With the dual v the
