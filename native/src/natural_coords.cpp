@@ -1,5 +1,7 @@
 #include "hqd/natural_coords.h"
 
+#include "graph_search.h"
+
 #include "hqd/errors.h"
 #include "hqd/intrinsic.h"
 
@@ -40,21 +42,6 @@ std::pair<int, int> left_right(const Connectivity& c, int e, int a, int b) {
   }
   throw SolverError("edge " + str(e) + " has no face holding the half-edge " + str(a) + " -> " + str(b));
 }
-
-struct DisjointSets {
-  std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  bool unite(int a, int b) {
-    a = find(a), b = find(b);
-    if (a == b) return false;
-    parent[a] = b;
-    return true;
-  }
-};
 
 // Tripod values x_i = (F_ij + F_ik - F_jk) / 2 per corner of face f (face_edges[f][i] is opposite i).
 std::array<double, 3> tripod_values(const Connectivity& c, const std::vector<double>& F, int f) {
@@ -325,7 +312,7 @@ std::vector<char> cut_graph(const Working& w, const std::vector<char>& keep) {
   }
   // Dual spanning tree C of the other edges: blocked edges first (they must never be cut), then
   // by decreasing length of the loop each closes, so the left-over edges close short loops.
-  DisjointSets ds(c.n_faces);
+  detail::DisjointSets ds(c.n_faces);
   std::vector<char> in_cotree(c.n_edges, 0);
   std::vector<std::pair<double, int>> order;
   for (int e = 0; e < c.n_edges; ++e) {
@@ -1265,7 +1252,7 @@ std::vector<std::vector<int>> coincident_clusters(const Connectivity& conn, cons
     return split(i) ? std::vector<int>(conn.face_vertices[zeros[i].face].begin(), conn.face_vertices[zeros[i].face].end())
                     : std::vector<int>{zeros[i].vertex};
   };
-  DisjointSets ds(nz);
+  detail::DisjointSets ds(nz);
   bool any = false;
   links.clear();
   {
@@ -1449,7 +1436,7 @@ CutCheck check_cut(const Connectivity& conn, const std::vector<char>& cut) {
     if (cut[e]) ++edges, ++degree[conn.edge_vertices[e][0]], ++degree[conn.edge_vertices[e][1]];
   for (int v = 0; v < conn.n_vertices; ++v) vertices += std::max(1, degree[v]);
   r.euler_characteristic = static_cast<int>(vertices - edges + conn.n_faces);
-  DisjointSets ds(conn.n_faces);
+  detail::DisjointSets ds(conn.n_faces);
   int comps = conn.n_faces;
   for (int e = 0; e < conn.n_edges; ++e)
     if (!cut[e] && ds.unite(conn.edge_faces[e][0], conn.edge_faces[e][1])) --comps;

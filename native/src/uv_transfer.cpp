@@ -2,6 +2,8 @@
 
 #include "hqd/errors.h"
 
+#include "graph_search.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -61,19 +63,6 @@ bool is_rotation(const std::array<int, 3>& a, const std::array<int, 3>& b) {
     if (a[0] == b[r] && a[1] == b[(r + 1) % 3] && a[2] == b[(r + 2) % 3]) return true;
   return false;
 }
-
-struct DisjointSets {
-  std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 }  // namespace
 
@@ -181,7 +170,7 @@ TransferredUv transfer_uv_to_input(const Connectivity& input, const IntrinsicTri
 
   // Corners that must agree (same vertex, across an edge without seam) are unified bit for bit.
   auto corner = [&](int f, int v) { return 3 * f + corner_of(input.face_vertices[f], v); };
-  DisjointSets sets(3 * input.n_faces);
+  detail::DisjointSets sets(3 * input.n_faces);
   for (int e = 0; e < input.n_edges; ++e) {
     if (!tr[e].map.identity) continue;
     const int L = input.edge_faces[e][0], R = input.edge_faces[e][1];

@@ -4,6 +4,7 @@
 #include <Eigen/SparseCholesky>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 namespace hqd::test {
@@ -49,6 +50,32 @@ std::vector<double> linear_torus_foliation(const Connectivity& c, const std::vec
   std::vector<double> F(c.n_edges);
   for (int e = 0; e < c.n_edges; ++e) F[e] = std::abs(u[c.edge_vertices[e][1]] - u[c.edge_vertices[e][0]] + jump[e]);
   return F;
+}
+
+TriMesh sheared_torus(int nu, int nv, int shift, double R, double r) {
+  TriMesh m;
+  std::vector<TriMesh::VertexHandle> vh;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double th = 2 * M_PI * (i + double(shift) * j / nv) / nu, ph = 2 * M_PI * j / nv;
+      vh.push_back(m.add_vertex({(R + r * std::cos(ph)) * std::cos(th), (R + r * std::cos(ph)) * std::sin(th), r * std::sin(ph)}));
+    }
+  auto id = [&](int i, int j) {  // j may be nv: the next turn, shifted
+    if (j == nv) i += shift, j = 0;
+    return vh[((i % nu) + nu) % nu * nv + j];
+  };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const auto a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      if ((m.point(a) - m.point(c)).norm() >= (m.point(b) - m.point(d)).norm()) {
+        m.add_face(a, b, c);
+        m.add_face(a, c, d);
+      } else {
+        m.add_face(a, b, d);
+        m.add_face(b, c, d);
+      }
+    }
+  return m;
 }
 
 std::vector<double> random_metric_foliation(const Connectivity& c, std::mt19937& rng) {

@@ -30,6 +30,12 @@ Loop torus_meridian(int nu, int nv, int i0, double weight = 1.0);
 std::vector<double> linear_torus_foliation(const Connectivity& c, const std::vector<double>& alpha, int nu, int nv,
                                            double w);
 
+/// A torus grid whose rows are sheared by `shift` quads once around the tube, each quad split
+/// along its LONG diagonal: obtuse angles everywhere, hundreds of negative cotangent weights.
+/// Vertex (i, j) = i * nv + j (theta = 2 pi (i + shift j / nv) / nu, phi = 2 pi j / nv); row
+/// j = 0 is the outer equator.
+TriMesh sheared_torus(int nu, int nv, int shift, double R = 1.0, double r = 0.4);
+
 /// A random valid foliation: distances between random points in R^3 (a metric, so every
 /// triangle inequality holds; many faces are zero faces).
 std::vector<double> random_metric_foliation(const Connectivity& c, std::mt19937& rng);

@@ -19,35 +19,6 @@ using namespace hqd;
 
 namespace {
 
-// A torus grid whose rows are sheared by one quad per row, each quad split along its LONG
-// diagonal: obtuse angles everywhere, hundreds of negative cotangent weights.  Vertex
-// (i, j) = i * nv + j; going once around the tube shifts i by `shift`.
-TriMesh sheared_torus(int nu, int nv, int shift, double R = 1.0, double r = 0.4) {
-  TriMesh m;
-  std::vector<TriMesh::VertexHandle> vh;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double th = 2 * M_PI * (i + double(shift) * j / nv) / nu, ph = 2 * M_PI * j / nv;
-      vh.push_back(m.add_vertex({(R + r * std::cos(ph)) * std::cos(th), (R + r * std::cos(ph)) * std::sin(th), r * std::sin(ph)}));
-    }
-  auto id = [&](int i, int j) {  // j may be nv: the next turn, shifted
-    if (j == nv) i += shift, j = 0;
-    return vh[((i % nu) + nu) % nu * nv + j];
-  };
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const auto a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      if ((m.point(a) - m.point(c)).norm() >= (m.point(b) - m.point(d)).norm()) {
-        m.add_face(a, b, c);
-        m.add_face(a, c, d);
-      } else {
-        m.add_face(a, b, d);
-        m.add_face(b, c, d);
-      }
-    }
-  return m;
-}
-
 // Harmonic u with jump w across the row seam (edges between row nv-1 and row 0), on any
 // triangulation of the sheared torus's vertices; |du + jump| per edge.
 std::vector<double> linear_solve(const Connectivity& c, const std::vector<double>& alpha, int nv, double w) {
@@ -94,7 +65,7 @@ void expect_consistent(const Connectivity& c) {
 }  // namespace
 
 TEST(Intrinsic, FlipsABadTorusToDelaunayAndCarriesFoliationsExactly) {
-  const auto L = test::load_tri_mesh(sheared_torus(40, 16, 16));
+  const auto L = test::load_tri_mesh(test::sheared_torus(40, 16, 16));
   const auto c = build_connectivity(L.mesh);
   const auto input_alpha = cotan_weights(L.mesh, c);
   int negative = 0;
@@ -127,7 +98,7 @@ TEST(Intrinsic, FlipsABadTorusToDelaunayAndCarriesFoliationsExactly) {
 
 TEST(Intrinsic, DiffusionOnTheBadTorusMatchesALinearSolveOnItsDelaunayTriangulation) {
   const int nu = 40, nv = 16;
-  const auto L = test::load_tri_mesh(sheared_torus(nu, nv, 16));
+  const auto L = test::load_tri_mesh(test::sheared_torus(nu, nv, 16));
   Loop ring;
   for (int i = 0; i < nu; ++i) ring.vertices.push_back(i * nv);  // row j = 0
   ring.weight = 1.3;

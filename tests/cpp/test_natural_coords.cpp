@@ -751,35 +751,6 @@ TEST(NaturalCoords, DistortionShrinksWithResolution) {
 
 namespace {
 
-// A torus grid whose rows are sheared by `shift` quads once around the tube, each quad split
-// along its LONG diagonal: obtuse angles everywhere (the generator of test_intrinsic.cpp).
-// Vertex (i, j) = i * nv + j; row j = 0 is the outer equator.
-TriMesh sheared_torus(int nu, int nv, int shift, double R = 1.0, double r = 0.4) {
-  TriMesh m;
-  std::vector<TriMesh::VertexHandle> vh;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double th = 2 * M_PI * (i + double(shift) * j / nv) / nu, ph = 2 * M_PI * j / nv;
-      vh.push_back(m.add_vertex({(R + r * std::cos(ph)) * std::cos(th), (R + r * std::cos(ph)) * std::sin(th), r * std::sin(ph)}));
-    }
-  auto id = [&](int i, int j) {  // j may be nv: the next turn, shifted
-    if (j == nv) i += shift, j = 0;
-    return vh[((i % nu) + nu) % nu * nv + j];
-  };
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const auto a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      if ((m.point(a) - m.point(c)).norm() >= (m.point(b) - m.point(d)).norm()) {
-        m.add_face(a, b, c);
-        m.add_face(a, c, d);
-      } else {
-        m.add_face(a, b, d);
-        m.add_face(b, c, d);
-      }
-    }
-  return m;
-}
-
 // The loop along row j = 0 of sheared_torus(nu, nv, ...).
 Loop torus_row(int nu, int nv, double weight) {
   Loop l;
@@ -904,7 +875,7 @@ TEST(NaturalCoordsLengths, TheMeshEntryIsTheLengthEntryWithTheMeshLengths) {
 // analytic map on the 32 x 16 grid), no flipped face, v-period 0.17% below the smooth one.
 TEST(NaturalCoordsLengths, IntrinsicDelaunayShearedTorus) {
   const int nu = 40, nv = 16;
-  const auto L = test::load_tri_mesh(sheared_torus(nu, nv, 16));
+  const auto L = test::load_tri_mesh(test::sheared_torus(nu, nv, 16));
   FoliateOptions o;
   o.diffusion.tolerance = 1e-12;
   o.triangulation = Triangulation::IntrinsicDelaunay;
@@ -1015,7 +986,7 @@ TEST(NaturalCoordsLengths, IntrinsicDelaunayOfABadGenus2Triangulation) {
 // mean 1.1465, no flipped face.
 TEST(NaturalCoordsLengths, IntrinsicTriangulationWithMultiEdges) {
   const int nu = 8, nv = 6;
-  const auto L = test::load_tri_mesh(sheared_torus(nu, nv, 2, 1.0, 0.1));
+  const auto L = test::load_tri_mesh(test::sheared_torus(nu, nv, 2, 1.0, 0.1));
   FoliateOptions o;
   o.diffusion.tolerance = 1e-12;
   o.triangulation = Triangulation::IntrinsicDelaunay;

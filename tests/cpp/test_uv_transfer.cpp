@@ -16,34 +16,6 @@ namespace {
 
 using Uv = std::array<double, 2>;
 
-// A torus grid whose rows are sheared by `shift` quads per turn, each quad split along its LONG
-// diagonal (as in test_intrinsic.cpp): hundreds of flips to Delaunay.  Vertex (i, j) = i * nv + j.
-TriMesh sheared_torus(int nu, int nv, int shift, double R = 1.0, double r = 0.4) {
-  TriMesh m;
-  std::vector<TriMesh::VertexHandle> vh;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double th = 2 * M_PI * (i + double(shift) * j / nv) / nu, ph = 2 * M_PI * j / nv;
-      vh.push_back(m.add_vertex({(R + r * std::cos(ph)) * std::cos(th), (R + r * std::cos(ph)) * std::sin(th), r * std::sin(ph)}));
-    }
-  auto id = [&](int i, int j) {
-    if (j == nv) i += shift, j = 0;
-    return vh[((i % nu) + nu) % nu * nv + j];
-  };
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const auto a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      if ((m.point(a) - m.point(c)).norm() >= (m.point(b) - m.point(d)).norm()) {
-        m.add_face(a, b, c);
-        m.add_face(a, c, d);
-      } else {
-        m.add_face(a, b, d);
-        m.add_face(b, c, d);
-      }
-    }
-  return m;
-}
-
 constexpr int kNu = 40, kNv = 16, kShift = 16;
 
 // The angle coordinates of vertex v, (theta, phi) in [0, 2 pi)^2.
@@ -129,7 +101,7 @@ void expect_seamless(const Connectivity& c, const std::vector<std::array<Uv, 3>>
 }  // namespace
 
 TEST(UvTransfer, CarriesChartsThroughEveryFlip) {
-  const auto L = test::load_tri_mesh(sheared_torus(kNu, kNv, kShift));
+  const auto L = test::load_tri_mesh(test::sheared_torus(kNu, kNv, kShift));
   const Connectivity c = build_connectivity(L.mesh);
   const IntrinsicTriangulation t = intrinsic_delaunay(c, edge_lengths(L.mesh, c));
   ASSERT_GT(t.flips.size(), 200u);
@@ -246,7 +218,7 @@ void expect_clean_output(const Connectivity& c, const ParameterizeResult& r) {
 
 TEST(UvTransfer, BadTorusGetsTheGoodTorusMap) {
   const int nu = 40, nv = 16;
-  const auto Lb = test::load_tri_mesh(sheared_torus(nu, nv, 16));
+  const auto Lb = test::load_tri_mesh(test::sheared_torus(nu, nv, 16));
   Loop ring;
   for (int i = 0; i < nu; ++i) ring.vertices.push_back(i * nv);
   const auto rb = parameterize(Lb.mesh, Lb.report, {ring}, intrinsic_options());
