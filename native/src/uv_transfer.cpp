@@ -168,6 +168,68 @@ TransferredUv transfer_uv_to_input(const Connectivity& input, const IntrinsicTri
     if (!m.identity && m.s == 1 && std::hypot(m.t[0], m.t[1]) <= tol) m = Map{};
   }
 
+  // One piece.  Faces joined across identity edges form pieces; the replay lifts each restored
+  // face from the intrinsic face it came from, so a few faces next to a junction of the
+  // intrinsic seam can come back as an island between two seam arcs (measured: fertility_4k cut
+  // into 6 pieces of 5 to 13 faces, fertility_23k into 2).  The smaller of two neighbouring
+  // pieces is moved into the other's chart by the transition most of the seam between them
+  // carries; those edges stop being seam, the others keep their (composed) transitions.
+  // Repeated until one piece is left.
+  auto close_map = [&](const Map& A, const Map& B) {
+    if (A.identity && B.identity) return true;
+    return A.s == B.s && std::hypot(A.t[0] - B.t[0], A.t[1] - B.t[1]) <= 1e3 * tol;
+  };
+  for (bool merged = true; merged;) {
+    merged = false;
+    detail::DisjointSets pieces(input.n_faces);
+    for (int e = 0; e < input.n_edges; ++e)
+      if (tr[e].map.identity) pieces.unite(input.edge_faces[e][0], input.edge_faces[e][1]);
+    std::vector<int> size(input.n_faces, 0);
+    for (int f = 0; f < input.n_faces; ++f) ++size[pieces.find(f)];
+    for (int e = 0; e < input.n_edges && !merged; ++e) {
+      if (tr[e].map.identity) continue;
+      int f = input.edge_faces[e][0], g = input.edge_faces[e][1];
+      int A = pieces.find(f), B = pieces.find(g);
+      if (A == B) continue;
+      if (size[B] > size[A]) std::swap(f, g), std::swap(A, B);  // B, the smaller, moves
+      // The transition most of the seam between A and B carries (B's chart -> A's).
+      std::vector<std::pair<Map, int>> votes;
+      for (int x = 0; x < input.n_edges; ++x) {
+        const int p = input.edge_faces[x][0], q = input.edge_faces[x][1];
+        const int P = pieces.find(p), Q = pieces.find(q);
+        if (!((P == A && Q == B) || (P == B && Q == A))) continue;
+        const Map m = map_from(x, P == B ? p : q);
+        bool found = false;
+        for (auto& [v, n] : votes)
+          if (close_map(v, m)) ++n, found = true;
+        if (!found) votes.push_back({m, 1});
+      }
+      Map M = votes.front().first;
+      int best = 0;
+      for (const auto& [v, n] : votes)
+        if (n > best) M = v, best = n;
+      (void)f;
+      const Map Minv = inverse(M);
+      for (int x = 0; x < input.n_edges; ++x) {
+        const int p = input.edge_faces[x][0], q = input.edge_faces[x][1];
+        const bool inp = pieces.find(p) == B, inq = pieces.find(q) == B;
+        if (!inp && !inq) continue;
+        if (inp && inq) {
+          tr[x] = {p, compose(M, compose(map_from(x, p), Minv))};
+        } else {
+          const int in = inp ? p : q;
+          Map m = compose(map_from(x, in), Minv);
+          if (close_map(m, Map{})) m = Map{};
+          tr[x] = {in, m};
+        }
+      }
+      for (int h = 0; h < input.n_faces; ++h)
+        if (pieces.find(h) == B)
+          for (auto& z : out.corner_uv[h]) z = apply_map(M, z);
+      merged = true;
+    }
+  }
+
   // Corners that must agree (same vertex, across an edge without seam) are unified bit for bit.
   auto corner = [&](int f, int v) { return 3 * f + corner_of(input.face_vertices[f], v); };
   detail::DisjointSets sets(3 * input.n_faces);

@@ -298,3 +298,19 @@ TEST(UvTransfer, BadGenus2GetsTheGoodMapWithZerosInPlace) {
     EXPECT_TRUE(near) << "zero at vertex " << z.vertex << " has no zero of the good mesh within one ring";
   }
 }
+
+// fertility_4k (genus 4, 1434 negative input weights, 1722 flips): the UVs written back form
+// one disk (before the pieces were joined, 6 islands of 5 to 13 faces came back next to
+// junctions of the intrinsic seam), exactly seamless, with the intrinsic map's quality.
+TEST(UvTransfer, SharedMeshComesBackAsOneDisk) {
+  const auto path = test::shared_mesh("fertility_4k.off");
+  if (!path) GTEST_SKIP() << "shared meshes not found";
+  const auto L = load_mesh(*path);
+  const Connectivity c = build_connectivity(L.mesh);
+  const auto r = parameterize(L.mesh, L.report, automatic_loops(L.mesh, c, L.report.genus), intrinsic_options());
+  ASSERT_GT(r.foliation.working.flips.size(), 1000u);
+  expect_clean_output(c, r);
+  EXPECT_TRUE(r.coords.cut.is_disk()) << r.coords.cut.components << " pieces, chi " << r.coords.cut.euler_characteristic;
+  EXPECT_LT(r.coords.metrics.qc_mean, 1.15);
+  EXPECT_LE(r.coords.metrics.flipped_faces, c.n_faces / 1000);
+}
