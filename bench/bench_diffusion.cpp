@@ -5,7 +5,8 @@
 //   bench_diffusion compare [--configs N] [--tol T] [--cap MOVES] [--warm T] [--repair MOVES]
 //                           [--sweep MOVES] [--only whitehead|fast] [--cholmod] MESH...
 //   bench_diffusion series [--tol T] [--whitehead-up-to NV] [--uv] MESH_OR_GENERATOR...
-//   (compare and series also take --fixed-zero-spokes: the first Fast rule, for comparison)
+//   (compare and series also take --fixed-zero-spokes: the first Fast rule, for comparison;
+//   every mode takes --triangulation clamp|intrinsic|auto, default clamp: the input triangulation)
 //
 // A mesh argument is a file, or "gen:G:RES" for generate_surface({G, RES}).
 // `scaling` uses the first automatic loop of each mesh; it prints a Markdown table of vertices,
@@ -60,6 +61,11 @@ std::vector<std::vector<Loop>> configurations(const LoadedMesh& m, int how_many,
   return admissible_configurations(m.mesh, build_connectivity(m.mesh), m.report.genus, how_many, seed);
 }
 
+// The triangulation every run diffuses on (--triangulation; default clamp: the tables in
+// docs/benchmarks.md measure the diffusion on the input triangulation, where Whitehead and Fast
+// see the same mesh and weights).
+Triangulation g_triangulation = Triangulation::Clamp;
+
 FoliateResult run(const LoadedMesh& m, const std::vector<Loop>& loops, DiffusionMethod method, double tol, long long cap,
                   DiffusionSolver solver = DiffusionSolver::Whitehead) {
   FoliateOptions o;
@@ -67,6 +73,7 @@ FoliateResult run(const LoadedMesh& m, const std::vector<Loop>& loops, Diffusion
   o.diffusion.solver = solver;
   o.diffusion.tolerance = tol;
   o.diffusion.max_moves = cap;
+  o.triangulation = g_triangulation;
   return foliate(m.mesh, m.report, loops, o);
 }
 
@@ -173,7 +180,8 @@ Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const Fol
       const auto& sing = r.intrinsic ? r.working_singularities : r.singularities;
       const auto& vals = r.intrinsic ? r.working_values : r.diffusion.values;
       double uv_seconds = -1.0, qc_mean = 0.0;
-      if (uv && r.singularities.poles.empty()) {
+      // (On an intrinsic triangulation with flips the UVs need parameterize()'s transfer: not timed here.)
+      if (uv && r.singularities.poles.empty() && !(r.intrinsic && !r.working.flips.empty())) {
         // Loops to UVs: the natural coordinates as parameterize() runs them (the paper's dual
         // weights are not needed for the default lsq v).
         const auto t0 = std::chrono::steady_clock::now();
@@ -262,6 +270,7 @@ FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap,
   if (k.sweep >= 0) o.diffusion.fast.sweep_moves = k.sweep;
   o.diffusion.fast.factorization = k.factorization;
   o.diffusion.fast.move_zero_spoke_vertices = !k.fixed_zero_spokes;
+  o.triangulation = g_triangulation;
   return o;
 }
 
@@ -352,7 +361,7 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--cap MOVES] "
-                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--uv] [--whitehead-up-to NV] MESH...\n");
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -373,6 +382,16 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--cholmod")) k.factorization = FastFactorization::Cholmod;
     else if (!std::strcmp(argv[i], "--fixed-zero-spokes")) k.fixed_zero_spokes = true;
     else if (!std::strcmp(argv[i], "--uv")) k.uv = true;
+    else if (!std::strcmp(argv[i], "--triangulation") && i + 1 < argc) {
+      const std::string t = argv[++i];
+      if (t == "clamp") g_triangulation = Triangulation::Clamp;
+      else if (t == "intrinsic") g_triangulation = Triangulation::IntrinsicDelaunay;
+      else if (t == "auto") g_triangulation = Triangulation::Auto;
+      else {
+        std::fprintf(stderr, "error: --triangulation must be clamp, intrinsic or auto\n");
+        return 2;
+      }
+    }
     else meshes.push_back(argv[i]);
   }
   try {
