@@ -5,7 +5,8 @@
 //   bench_diffusion compare [--configs N] [--tol T] [--cap MOVES] [--warm T] [--repair MOVES]
 //                           [--sweep MOVES] [--only whitehead|fast] [--cholmod] MESH...
 //   bench_diffusion series [--tol T] [--whitehead-up-to NV] [--uv] MESH_OR_GENERATOR...
-//   (compare and series also take --fixed-zero-spokes: the first Fast rule, for comparison;
+//   (compare and series also take --fixed-zero-spokes: the first Fast rule, and --no-absorb:
+//   Fast without absorbing stuck poles, both for comparison;
 //   every mode takes --triangulation clamp|intrinsic|auto, default clamp: the input triangulation)
 //
 // A mesh argument is a file, or "gen:G:RES" for generate_surface({G, RES}).
@@ -256,6 +257,7 @@ struct FastKnobs {
   std::string only;        // "whitehead" or "fast": run one solver only (compare)
   FastFactorization factorization = FastFactorization::Auto;
   bool fixed_zero_spokes = false;  // --fixed-zero-spokes: the first Fast rule (comparison)
+  bool no_absorb = false;          // --no-absorb: Fast without absorbing stuck poles (comparison)
   bool uv = false;                 // --uv (series): also time the natural coordinates
 };
 
@@ -270,6 +272,7 @@ FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap,
   if (k.sweep >= 0) o.diffusion.fast.sweep_moves = k.sweep;
   o.diffusion.fast.factorization = k.factorization;
   o.diffusion.fast.move_zero_spoke_vertices = !k.fixed_zero_spokes;
+  o.diffusion.fast.absorb_stuck_poles = !k.no_absorb;
   o.triangulation = g_triangulation;
   return o;
 }
@@ -361,7 +364,7 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--cap MOVES] "
-                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -381,6 +384,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--sweep") && i + 1 < argc) k.sweep = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--cholmod")) k.factorization = FastFactorization::Cholmod;
     else if (!std::strcmp(argv[i], "--fixed-zero-spokes")) k.fixed_zero_spokes = true;
+    else if (!std::strcmp(argv[i], "--no-absorb")) k.no_absorb = true;
     else if (!std::strcmp(argv[i], "--uv")) k.uv = true;
     else if (!std::strcmp(argv[i], "--triangulation") && i + 1 < argc) {
       const std::string t = argv[++i];

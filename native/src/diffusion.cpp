@@ -347,12 +347,36 @@ class Diffuser {
       }
       if (count > kMaxPoles) break;
       const WhiteheadMove mp = optimal_move(c_, alpha_, F_, pole, tau_);
-      if (!mp.descent) break;
+      if (!mp.descent) {
+        if (o_.absorb_stuck_poles && absorb(pole, push)) continue;
+        break;
+      }
       push(pole, mp);
     }
     for (auto it = journal_.rbegin(); it != journal_.rend(); ++it) {
       int i = it->second;
       for (int k = c_.star_begin[it->first]; k < c_.star_begin[it->first + 1]; ++k) F_[c_.star_spoke[k]] = saved_[i++];
+    }
+    return false;
+  }
+
+  // A pole the chain reached that has no descent move of its own: the first descent move of a
+  // neighbour that leaves it with index <= 0 (typically an adjacent zero taking it in) is kept
+  // in the chain; returns false, with F_ as before, if no neighbour's move does.
+  template <class Push>
+  bool absorb(int pole, Push& push) {
+    for (int k = c_.star_begin[pole]; k < c_.star_begin[pole + 1]; ++k) {
+      const int w = c_.star_nbr[k];
+      const WhiteheadMove mw = optimal_move(c_, alpha_, F_, w, tau_);
+      if (!mw.descent) continue;
+      push(w, mw);
+      if (vertex_index(c_, F_, pole, tau_) <= 0) return true;
+      const auto [x, offset] = journal_.back();  // undo this move
+      int i = offset;
+      for (int kk = c_.star_begin[x]; kk < c_.star_begin[x + 1]; ++kk) F_[c_.star_spoke[kk]] = saved_[i++];
+      saved_.resize(offset);
+      journal_.pop_back();
+      chain_.pop_back();
     }
     return false;
   }

@@ -351,6 +351,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   const std::vector<double> initial = F0;  // for the fallback
   DiffusionOptions wo = opts;
   wo.solver = DiffusionSolver::Whitehead;
+  wo.absorb_stuck_poles = opts.fast.absorb_stuck_poles;
   Stepper stepper(c, alpha, tau, opts.fast.factorization, opts.fast.move_zero_spoke_vertices);
   double solve_seconds = 0.0;
   auto report = [&](const char* stage, long long moves_so_far, double energy, double fraction) {

@@ -184,3 +184,30 @@ TEST(FastDiffusion, ZeroSpokeVerticesMoveInTheSolve) {
   EXPECT_NEAR(s.energy_after, dirichlet_energy(alpha, lin), 1e-10 * s.energy_after);
   for (int v = 0; v < c.n_vertices; ++v) EXPECT_EQ(vertex_index(c, F, v, tau), 0) << "vertex " << v;
 }
+
+// A pole that a guarded chain of moves reaches with no descent move of its own is absorbed by a
+// neighbour's move (DiffusionOptions::absorb_stuck_poles, on for Fast's Whitehead moves).  On
+// this genus-5 surface (9305 vertices, the benchmark's loop) the Fast run without it stalls on
+// a deferred move and would hand over to the Whitehead solver, which ends with hundreds of poles
+// (docs/benchmarks.md); with it the Fast run converges, pole-free, at a lower energy.
+TEST(FastDiffusion, AbsorbingStuckPolesLetsAStalledRunFinish) {
+  const auto L = test::load_tri_mesh(generate_surface({5, 25}));
+  const Connectivity c = build_connectivity(L.mesh);
+  const auto configs = admissible_configurations(L.mesh, c, 5, 1, 1);
+  ASSERT_FALSE(configs.empty());
+  FoliateOptions off = options(DiffusionSolver::Fast, 1e-7);
+  off.diffusion.fast.absorb_stuck_poles = false;
+  off.diffusion.fast.fallback = false;
+  const auto stalled = foliate(L.mesh, L.report, configs[0], off);
+  EXPECT_FALSE(stalled.diffusion.converged && diffused(stalled).poles.empty())
+      << "the run no longer stalls without absorption: the test needs a new case";
+  const auto r = foliate(L.mesh, L.report, configs[0], options(DiffusionSolver::Fast, 1e-7));
+  EXPECT_TRUE(r.diffusion.converged);
+  EXPECT_FALSE(r.diffusion.fell_back);
+  EXPECT_TRUE(diffused(r).poles.empty());
+  EXPECT_EQ(diffused(r).invalid_faces, 0);
+  EXPECT_LE(r.diffusion.energy, stalled.diffusion.energy * (1.0 + 1e-12));
+  int sum = 0;
+  for (const auto& z : diffused(r).zeros) sum += z.index;
+  EXPECT_EQ(sum, 4 - 4 * 5);
+}

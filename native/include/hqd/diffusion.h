@@ -60,6 +60,7 @@ struct FastDiffusionOptions {
   int fallback_max_vertices = 20000;  ///< larger: an unconverged, pole-free Fast result is returned
   bool move_zero_spoke_vertices = true;  ///< regular vertices with zero spokes move in the solves
                                          ///< (false: they stay fixed, as before; for comparison)
+  bool absorb_stuck_poles = true;  ///< DiffusionOptions::absorb_stuck_poles for Fast's Whitehead moves
 };
 
 /// Reported to the progress callback; return false from it to cancel (throws Cancelled).
@@ -87,6 +88,14 @@ struct DiffusionOptions {
   /// of a neighbour into one and leave pole/zero-face pairs that no single move removes (see
   /// docs/algorithm-notes.md).  Off reproduces Algorithm 2 literally.
   bool defer_pole_moves = true;
+  /// With the pole guard: a chain that reaches a pole with no descent move of its own continues
+  /// with the first descent move of a neighbour that leaves that pole with index <= 0 (usually
+  /// an adjacent zero taking it in), instead of being deferred.  On gen:3:59 (30k vertices,
+  /// genus 3) the deferred move of a zero pair stalled the Fast run short of the minimum, with a
+  /// degenerate map there (docs/benchmarks.md); with it the run converges.  Every move is still
+  /// a descent Whitehead move.  Off here, so the Whitehead solver stays as measured; the Fast
+  /// solver turns it on for its own Whitehead moves (FastDiffusionOptions::absorb_stuck_poles).
+  bool absorb_stuck_poles = false;
   bool keep_stage_values = false;   ///< keep F after stages 1 and 2 (tests, figures)
   ProgressCallback progress;        ///< optional
 };
