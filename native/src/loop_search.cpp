@@ -267,6 +267,72 @@ std::vector<Loop> handle_loops_from(const TriMesh& mesh, const Connectivity& c, 
   return kept;
 }
 
+// The cost of a vertex cycle under per-edge costs.
+double cycle_cost(const Connectivity& c, const std::vector<double>& cost, const std::vector<int>& cycle) {
+  double sum = 0.0;
+  for (size_t k = 0; k < cycle.size(); ++k) sum += cost[c.edge_between(cycle[k], cycle[(k + 1) % cycle.size()])];
+  return sum;
+}
+
+// Hop distance (edges) from the vertices of the loops, capped at `cap`.
+std::vector<int> hops_from(const Connectivity& c, const std::vector<Loop>& loops, int cap) {
+  std::vector<int> hop(c.n_vertices, cap);
+  std::vector<int> queue;
+  for (const auto& L : loops)
+    for (int v : L.vertices) hop[v] = 0, queue.push_back(v);
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const int v = queue[q];
+    if (hop[v] + 1 >= cap) continue;
+    for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+      const int u = c.star_nbr[k];
+      if (hop[u] > hop[v] + 1) hop[u] = hop[v] + 1, queue.push_back(u);
+    }
+  }
+  return hop;
+}
+
+// Handles that keep room between them (for tunnels and splitting loops to pass): one at a time,
+// the shortest (under `len`) generator of the surface cut along those so far that keeps the set
+// admissible and non-separating, taken among the vertices `clearance` edges or more off them
+// (5, then 4, 3, 2: far handles come first, crowded ones last).  Fewer than g if none is left.
+std::vector<Loop> spaced_handle_loops(const Connectivity& c, int genus, const AutoLoopOptions& o,
+                                      const std::vector<double>& len) {
+  std::vector<Loop> kept;
+  while (static_cast<int>(kept.size()) < genus) {
+    const auto hop = hops_from(c, kept, 8);
+    bool added = false;
+    for (int clearance : {5, 4, 3, 2}) {
+      std::vector<char> passable(c.n_vertices, 0);
+      for (int v = 0; v < c.n_vertices; ++v) passable[v] = hop[v] >= clearance;
+      const int first = static_cast<int>(std::find(passable.begin(), passable.end(), 1) - passable.begin());
+      if (first == c.n_vertices) continue;
+      std::vector<std::vector<int>> cand;
+      for (int root : spread_roots(c, len, first, o.roots, passable)) {
+        auto loops = generator_loops(c, len, root, passable);
+        cand.insert(cand.end(), std::make_move_iterator(loops.begin()), std::make_move_iterator(loops.end()));
+      }
+      std::vector<double> length(cand.size());
+      for (size_t i = 0; i < cand.size(); ++i) length[i] = cycle_cost(c, len, cand[i]);
+      std::vector<int> order(cand.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return length[a] < length[b]; });
+      for (int i : order) {
+        kept.push_back({cand[i], o.weight});
+        try {
+          initial_foliation(c, genus, kept);
+          added = jointly_non_separating(c, kept);
+        } catch (const Error&) {
+        }
+        if (added) break;
+        kept.pop_back();
+      }
+      if (added) break;
+    }
+    if (!added) break;
+  }
+  return kept;
+}
+
 // Tunnels for the given handles, kept off the earlier tunnels and, at `spacing` 2, off their
 // rings, so their strips stay disjoint; at spacing 1 off their strips only (the faces of each
 // strip, as initial_foliation places it), so a tunnel may pass next to an earlier one on the
@@ -275,14 +341,21 @@ std::vector<Loop> tunnel_loops_for(const TriMesh& mesh, const Connectivity& c, i
                                    const std::vector<Loop>& handles, int spacing);
 
 std::vector<Loop> tunnel_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
-  const auto handles = handle_loops(mesh, c, genus, o);
-  for (int spacing : {2, 1}) {
-    auto tunnels = tunnel_loops_for(mesh, c, genus, o, handles, spacing);
-    if (tunnels.empty()) continue;
-    try {
-      initial_foliation(c, genus, tunnels);
-      if (jointly_non_separating(c, tunnels)) return tunnels;
-    } catch (const Error&) {
+  // The shortest handles first; where they crowd (wheel_28k: the walls and back face of its
+  // coarse hub and spokes are one triangle row each, so every handle is within 2 to 8 edges of
+  // the others), tunnels for spaced handles.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const auto handles = attempt == 0 ? handle_loops(mesh, c, genus, o)
+                                      : spaced_handle_loops(c, genus, o, edge_lengths(mesh, c));
+    if (static_cast<int>(handles.size()) < genus) break;
+    for (int spacing : {2, 1}) {
+      auto tunnels = tunnel_loops_for(mesh, c, genus, o, handles, spacing);
+      if (tunnels.empty()) continue;
+      try {
+        initial_foliation(c, genus, tunnels);
+        if (jointly_non_separating(c, tunnels)) return tunnels;
+      } catch (const Error&) {
+      }
     }
   }
   throw TopologyError("no admissible system of tunnel loops found; give loops by hand");

@@ -103,8 +103,8 @@ TEST(AutoLoops, PantsProcedural) {
 }
 
 // Every closed genus >= 1 shared mesh: the systems exist and are admissible; the diffusion runs
-// on the small ones (the larger ones belong to the benchmark).  Known gap (see the issue note):
-// wheel_28k (genus 11, slivers down to 0.07 degrees) has no tunnel system yet.
+// on the small ones (the larger ones belong to the benchmark).  wheel_28k (genus 11, slivers down
+// to 0.07 degrees, a coarse hub whose shortest handles crowd) gets its tunnels from spaced handles.
 TEST(AutoLoops, SharedMeshes) {
   struct Case {
     const char* file;
@@ -118,7 +118,7 @@ TEST(AutoLoops, SharedMeshes) {
       {"3holes_15k.off", true, true, false},     {"genus3_7k.off", true, true, false},
       {"fertility_4k.off", true, true, true},    {"deckel_5k.off", true, true, true},
       {"fertility_23k.off", true, true, false},  {"botijo_41k.off", true, true, false},
-      {"seahorse_50k.off", true, true, false},   {"wheel_28k.off", true, false, false},
+      {"seahorse_50k.off", true, true, false},   {"wheel_28k.off", true, true, false},
   };
   int found = 0;
   for (const auto& k : cases) {
