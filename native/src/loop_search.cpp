@@ -5,6 +5,7 @@
 #include "graph_search.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -609,7 +610,7 @@ std::vector<int> split_walk(const Connectivity& c, const std::vector<double>& le
 
 // A piece as the splitting search sees it at a `spacing`: 2, new loops keep off every loop and
 // its ring, so their strips stay disjoint; 1, they keep off the loops and the strip sides' rings
-// only (their own strips are left to initial_foliation).  Boundaries that no such loop can pass
+// only (their own strips are left to initial_foliation); 0, off the loops only.  Boundaries that no such loop can pass
 // between are glued into one group (rings sharing a vertex, or joined by an edge between their
 // blocked vertices; a loop vertex counts for the side the edge leaves it on).
 struct PieceView {
@@ -630,7 +631,7 @@ PieceView piece_view(const Connectivity& c, const CutView& cut, int piece, int s
   for (int j = 0; j < k; ++j) {
     const int sidx = side_index(bnd[j].first, bnd[j].second);
     boundary_of[sidx] = j;
-    pv.blocks_ring.push_back(spacing == 2 || bnd[j].second == cut.strip_side[bnd[j].first]);
+    pv.blocks_ring.push_back(spacing == 2 || (spacing == 1 && bnd[j].second == cut.strip_side[bnd[j].first]));
     if (pv.blocks_ring[j])
       for (int v : cut.ring[sidx]) owners[v].push_back(j);
   }
@@ -685,6 +686,13 @@ bool splittable(const PieceView& pv) {
   return pv.weight.size() >= 2 && !(pv.weight.size() == 2 && total - largest < 2);
 }
 
+// Stronger, for the search that keeps room: a group of 3 or more glued boundaries in a piece of
+// 4 or more can never be finished (its pants would need a fourth boundary around it).
+bool finishable(const PieceView& pv) {
+  const int total = std::accumulate(pv.weight.begin(), pv.weight.end(), 0);
+  return splittable(pv) && (total <= 3 || *std::max_element(pv.weight.begin(), pv.weight.end()) <= 2);
+}
+
 // Loops that split a planar piece with k >= 4 boundaries into two pieces with >= 3 each.
 // Glued groups (see PieceView) always stay on one side; the groups (their rings) are joined by
 // shortest paths between touching Voronoi cells.  A side must hold >= 2 boundaries.
@@ -694,11 +702,15 @@ bool splittable(const PieceView& pv) {
 //    around it, away from the others (joined by their own tree): it cuts off that side alone.
 //    With `reroute`, the others' tree is recomputed around it (its cells may separate theirs, as
 //    when one cell touches all the others) -- two more Dijkstra runs each, so only as a fallback.
+// `spacing` as for PieceView, or -1 / -2 for loops meant to take their strip towards side 2 / 1:
+// they may run next to any loop (spacing 0) but those of that side whose strip faces them.  Two
+// strips only clash where both face the gap between their loops, so this leaves a loop one row
+// wide next to a strip (initial_foliation, which tries both sides, has the last word).
 std::vector<SplitSearch> split_searches(const Connectivity& c, const std::vector<double>& len, const CutView& cut,
                                         int piece, int spacing, bool reroute) {
   const auto& bnd = cut.pieces[piece].boundaries;
   const int k = static_cast<int>(bnd.size());
-  const PieceView pv = piece_view(c, cut, piece, spacing);
+  const PieceView pv = piece_view(c, cut, piece, std::max(spacing, 0));
   const auto& passable = pv.passable;
   const auto& weight = pv.weight;
   const auto& rings = pv.rings;
@@ -758,10 +770,12 @@ std::vector<SplitSearch> split_searches(const Connectivity& c, const std::vector
     }
     return vs;
   };
-  auto block = [&](const std::vector<char>& member, const std::vector<Cells::Link>& links, const Cells& cl) {
+  auto block = [&](const std::vector<char>& member, const std::vector<Cells::Link>& links, const Cells& cl, int which) {
     auto vs = blob(std::vector<char>(m, 0), links, cl);
+    const bool strip_rings = spacing == which - 3;  // side `which` faces the new loop's strip
     for (int j = 0; j < k; ++j)
-      if (member[group_of_boundary[j]] && blocks_ring(j)) {
+      if (member[group_of_boundary[j]] &&
+          (blocks_ring(j) || (strip_rings && bnd[j].second == cut.strip_side[bnd[j].first]))) {
         const auto& ring = cut.ring[side_index(bnd[j].first, bnd[j].second)];
         vs.insert(vs.end(), ring.begin(), ring.end());
       }
@@ -794,7 +808,7 @@ std::vector<SplitSearch> split_searches(const Connectivity& c, const std::vector
       std::vector<Cells::Link> links1, links2;
       for (size_t s = 0; s < tree.size(); ++s)
         if (s != t) (in1[tree[s].a] ? links1 : links2).push_back(tree[s]);
-      add(block(in1, links1, cells), block(in2, links2, cells), cells.path(c, tree[t]), in1, in2);
+      add(block(in1, links1, cells, 1), block(in2, links2, cells, 2), cells.path(c, tree[t]), in1, in2);
     }
 
   // Cuffs around one side: a link's two groups, or one heavy group.
@@ -814,7 +828,7 @@ std::vector<SplitSearch> split_searches(const Connectivity& c, const std::vector
     std::vector<char> rest(m);
     for (int g = 0; g < m; ++g) rest[g] = !in1[g];
     if (weight_of(rest) < 2) continue;
-    const auto side1 = block(in1, links1, cells);
+    const auto side1 = block(in1, links1, cells, 1);
     if (!reroute) {
       const auto [in2, links2] = largest_part(rest, cells.tree(rest));
       if (weight_of(in2) < 2) continue;
@@ -822,7 +836,7 @@ std::vector<SplitSearch> split_searches(const Connectivity& c, const std::vector
         if ((in1[l.a] && in2[l.b]) || (in2[l.a] && in1[l.b])) {
           auto arc = cells.path(c, l);
           if (in2[l.a]) std::reverse(arc.begin(), arc.end());
-          add(side1, block(in2, links2, cells), arc, in1, in2);
+          add(side1, block(in2, links2, cells, 2), arc, in1, in2);
           break;
         }
       continue;
@@ -846,18 +860,20 @@ std::vector<SplitSearch> split_searches(const Connectivity& c, const std::vector
     for (int v : seeds2) between[v] = 0;
     const Cells two(c, len, {seeds1, seeds2}, between);
     if (two.links.empty()) continue;
-    add(side1, block(in2, links2, rest_cells), two.path(c, two.links.front()), in1, in2);
+    add(side1, block(in2, links2, rest_cells, 2), two.path(c, two.links.front()), in1, in2);
   }
   return out;
 }
 
-// Handle loops, then splits of the one planar piece they leave (a sphere with 2g holes) until
-// every piece is a pair of pants: 2g - 3 more loops, each the shortest found that keeps the
-// system admissible (searches in order of their lower bounds, each pruned by the best so far).
-// Fallbacks, in order, when a piece has no split: rerouted cuffs, then loops at spacing 1.
-std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
-  auto loops = handle_loops(mesh, c, genus, o);
-  if (genus == 1) return loops;
+// Splits of the one planar piece that g jointly non-separating loops leave (a sphere with 2g
+// holes) until every piece is a pair of pants: 2g - 3 more loops, each the shortest found that
+// keeps the system admissible (searches in order of their lower bounds, each pruned by the best
+// so far).  Fallbacks, in order, when a piece has no split: rerouted cuffs, then loops at
+// spacing 1.  With `roomy`, every search is run to the end and the split kept is the one that
+// leaves the fewest boundaries glued in the new pieces (then the shortest), new pieces must stay
+// finishable, and loops next to strips (spacing -1, -2) are a last fallback.
+std::vector<Loop> split_to_pants(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
+                                 std::vector<Loop> loops, bool roomy) {
   const auto len = edge_lengths(mesh, c);
   while (static_cast<int>(loops.size()) < 3 * genus - 3) {
     const CutView cut = cut_view(c, genus, loops);
@@ -868,26 +884,40 @@ std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int ge
     // shortest admissible one).
     std::vector<int> best, fallback;
     double fallback_length = std::numeric_limits<double>::infinity();
-    for (int attempt = 0; attempt < 4 && piece >= 0 && best.empty(); ++attempt) {
-      auto searches = split_searches(c, len, cut, piece, attempt < 2 ? 2 : 1, attempt % 2 == 1);
+    static const int spacings[] = {2, 1, -1, -2};
+    const double inf = std::numeric_limits<double>::infinity();
+    for (int attempt = 0; attempt < (roomy ? 8 : 4) && piece >= 0 && best.empty(); ++attempt) {
+      auto searches = split_searches(c, len, cut, piece, spacings[attempt / 2], attempt % 2 == 1);
       std::stable_sort(searches.begin(), searches.end(), [](const SplitSearch& a, const SplitSearch& b) {
         return a.bound.length < b.bound.length;
       });
-      double best_length = std::numeric_limits<double>::infinity();
+      double best_length = inf;
+      std::pair<int, int> best_glue{std::numeric_limits<int>::max(), 0};
       for (const auto& s : searches) {
-        if (s.bound.length >= best_length) break;
-        auto cycle = split_walk(c, len, s, best_length);
+        if (!roomy && s.bound.length >= best_length) break;
+        auto cycle = split_walk(c, len, s, roomy ? inf : best_length);
         if (cycle.empty()) continue;
         const double length = loop_length(mesh, cycle);
         loops.push_back({cycle, o.weight});
         try {
           const CutView next = cut_view(c, genus, loops);
           bool ok = true;
+          std::pair<int, int> glue{0, 0};  // boundaries glued to others in the new pieces, at spacing 1, 2
           for (int p = 0; p < static_cast<int>(next.pieces.size()); ++p)
             for (const auto& [i, side] : next.pieces[p].boundaries)
-              if (i + 1 == static_cast<int>(loops.size())) ok = ok && splittable(piece_view(c, next, p, 1));
+              if (i + 1 == static_cast<int>(loops.size())) {
+                const PieceView pv = piece_view(c, next, p, 1);
+                ok = ok && (roomy ? finishable(pv) : splittable(pv));
+                const int k = static_cast<int>(next.pieces[p].boundaries.size());
+                if (roomy && k > 3) {
+                  glue.first += k - static_cast<int>(pv.weight.size());
+                  glue.second += k - static_cast<int>(piece_view(c, next, p, 2).weight.size());
+                }
+              }
+          if (ok && roomy && (glue > best_glue || (glue == best_glue && length >= best_length))) ok = false;
           if (ok) {
             best_length = length;
+            best_glue = glue;
             best = std::move(cycle);
           } else if (length < fallback_length) {
             fallback_length = length;
@@ -925,6 +955,32 @@ std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int ge
     loops.push_back({std::move(best), o.weight});
   }
   return loops;
+}
+
+// Handle loops, then splits.  Where the shortest handles crowd (rings touching, so that some
+// piece is left with no split), again from spaced handles, keeping room for the splits; the
+// error names the attempt that got further.
+std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
+  auto handles = handle_loops(mesh, c, genus, o);
+  if (genus == 1) return handles;
+  try {
+    return split_to_pants(mesh, c, genus, o, std::move(handles), false);
+  } catch (const TopologyError& first) {
+    auto spaced = spaced_handle_loops(c, genus, o, edge_lengths(mesh, c));
+    if (static_cast<int>(spaced.size()) < genus) throw;
+    try {
+      return split_to_pants(mesh, c, genus, o, std::move(spaced), true);
+    } catch (const TopologyError& second) {
+      // "found only N of ...": keep the message of the attempt with more loops.
+      auto found = [](const TopologyError& e) {
+        const std::string m = e.what();
+        const auto at = m.find("only ");
+        return at == std::string::npos ? 0 : std::atoi(m.c_str() + at + 5);
+      };
+      if (found(second) > found(first)) throw second;
+      throw;
+    }
+  }
 }
 
 }  // namespace

@@ -137,9 +137,9 @@ TEST(AutoLoops, SharedMeshes) {
 // (inward normals).  At genus 1 pants are the handle loop (diffused in SharedMeshes).  Not on
 // sculpt_6k, where it ends with a pole, unconverged, as from its tunnel loops (slivers down to
 // 0.9 degrees); genus3_7k is left out for time.  Known gaps:
-// seahorse_50k (16 of 21 loops) and wheel_28k (19 of 30): their handle loops crowd (clusters of
-// tiny handles; a back face of a few huge triangles, within 3 edges of everything), so some piece
-// keeps >= 3 boundaries whose rings touch, and no loop fits between them.
+// seahorse_50k (16 of 21 loops) and wheel_28k (25 of 30, from spaced handles): their loops crowd
+// (a cluster of three tiny handles; a coarse hub whose walls are one triangle row), so some
+// piece keeps >= 3 boundaries whose rings touch, and no loop fits between them.
 TEST(AutoLoops, PantsSharedMeshes) {
   struct Case {
     const char* file;
@@ -162,11 +162,12 @@ TEST(AutoLoops, PantsSharedMeshes) {
   if (found == 0) GTEST_SKIP() << "shared meshes not present";
 }
 
-// seahorse_50k (genus 8) and wheel_28k (genus 11) pack their handle loops so tightly (a cluster
-// of three tiny handles, loops of 3 to 8 vertices; a back face of 588 triangles with no interior
-// vertex) that the splitting search is left with a piece whose boundaries are glued: no loop
-// fits between them.  Until that is solved the search must either return a full admissible
-// pants system or fail with one line that says how far it got and names the crowded loops.
+// seahorse_50k (genus 8) and wheel_28k (genus 11) pack their loops so tightly (a cluster of three
+// tiny handles, loops of 3 to 8 vertices, all within one edge ring of 51 vertices; a hub and
+// spokes meshed with one triangle row per wall and a back face of 588 triangles) that the
+// splitting search is left with a piece whose boundaries are glued: no loop fits between them.
+// Until that is solved the search must either return a full admissible pants system or fail
+// with one line that says how far it got and names the crowded loops.
 TEST(AutoLoops, PantsCrowdedSharedMeshes) {
   int found = 0;
   for (const char* file : {"seahorse_50k.off", "wheel_28k.off"}) {
@@ -192,8 +193,8 @@ TEST(AutoLoops, PantsCrowdedSharedMeshes) {
 }
 
 // The requirement for the two crowded meshes (issue 5): pants with 3g - 3 loops on both, and g
-// tunnel loops on wheel_28k.  Not met yet (see PantsCrowdedSharedMeshes); run with
-// --gtest_also_run_disabled_tests.  Loop systems only: a diffusion on these meshes takes
+// tunnel loops on wheel_28k (met; also in SharedMeshes).  The pants are not met yet (see
+// PantsCrowdedSharedMeshes); run with --gtest_also_run_disabled_tests.  Loop systems only: a diffusion on these meshes takes
 // minutes.
 TEST(AutoLoops, DISABLED_CrowdedSharedMeshesComplete) {
   int found = 0;

@@ -19,6 +19,10 @@
 // loop is the shortest closed walk, two edges or more off every loop (strips stay disjoint), that
 // avoids the paths of each side and crosses one path between the sides an odd number of times.
 // Walks hugging old loops one edge off (on the side away from their strips) are a fallback.
+// Where the shortest handles crowd (no tunnel, or no split left), both modes start again from
+// spaced handles: one at a time, the shortest generator of the surface cut along those so far,
+// kept 5 (else 4, 3, 2) edges off them; pants then keep, at every step, the split leaving the
+// fewest boundaries glued, and may also run one row off a strip that faces away.
 #pragma once
 
 #include "hqd/loops.h"
@@ -54,11 +58,12 @@ struct AutoLoopOptions {
 };
 
 /// An admissible system found automatically; deterministic for a given mesh.  Pants returns the
-/// g handle loops first, then the splitting loops in the order they were found.
+/// g handle loops first (the spaced ones if those were used), then the splitting loops in the
+/// order they were found.
 /// \throw TopologyError if the candidates do not contain such a system (it names the mode).
-///        Pants: also when loops lie so close (rings touching, as around the clusters of tiny
-///        handles of seahorse_50k or the few huge triangles of wheel_28k's back face) that some
-///        piece has no split left.
+///        Pants: also when loops lie so close that some piece has no split left, as around the
+///        cluster of three tiny handles of seahorse_50k (16 of 21 loops; no 3 loops through it
+///        were found whose sides are not glued) or in wheel_28k's coarse hub (25 of 30).
 std::vector<Loop> automatic_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& opts = {});
 
 /// Up to `how_many` distinct admissible loop sets of 1 .. 3g - 3 loops (cycling through the
