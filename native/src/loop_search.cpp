@@ -977,8 +977,8 @@ std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int ge
         const auto at = m.find("only ");
         return at == std::string::npos ? 0 : std::atoi(m.c_str() + at + 5);
       };
-      if (found(second) > found(first)) throw second;
-      throw;
+      if (found(second) > found(first)) throw;
+      throw first;
     }
   }
 }
