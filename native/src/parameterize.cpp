@@ -4,6 +4,7 @@
 #include "hqd/uv_transfer.h"
 
 #include <chrono>
+#include <string>
 
 namespace hqd {
 
@@ -47,9 +48,24 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   const FoliateResult& fr = r.foliation;
   const bool on_working = fr.intrinsic && !fr.working.flips.empty();
   const auto& s = on_working ? fr.working_singularities : fr.singularities;
-  if (!s.poles.empty())
-    throw SolverError(std::to_string(s.poles.size()) +
-                      " poles remain after the diffusion: the foliation is not harmonic, no natural coordinates");
+  if (!s.poles.empty()) {
+    // Where they are, so that loops can be moved away from them: input vertex ids (the working
+    // triangulation has the same vertices; its faces are not the input's).
+    std::string where;
+    int shown = 0, in_faces = 0;
+    for (const auto& p : s.poles) {
+      if (p.is_face) {
+        ++in_faces;
+      } else if (shown < 8) {
+        where += (shown++ ? ", " : "") + std::to_string(p.id);
+      }
+    }
+    const int more = static_cast<int>(s.poles.size()) - in_faces - shown;
+    if (shown) where = "at vertices " + where + (more > 0 ? " and " + std::to_string(more) + " more" : "");
+    if (in_faces) where += (shown ? "; " : "") + std::to_string(in_faces) + " inside faces";
+    throw SolverError(std::to_string(s.poles.size()) + " poles remain after the diffusion (" + where +
+                      "): the foliation is not harmonic, no natural coordinates");
+  }
   announce(opts, "natural coordinates", 0.0);
   NaturalCoordsOptions co = opts.coords;
   co.uncut_edges.insert(co.uncut_edges.end(), uncut.begin(), uncut.end());

@@ -182,6 +182,11 @@ def test_solver_error_when_the_diffusion_is_cut_short(genus2):
     with pytest.raises(hqd.SolverError, match="poles remain") as e:
         hqd.parameterize(V, F, loops, max_moves=10)
     assert isinstance(e.value, RuntimeError)
+    # One line that says where the poles are (input vertex ids), so loops can be moved off them.
+    message = str(e.value)
+    assert "\n" not in message and "at vertices " in message
+    shown = message.split("at vertices ")[1].split(" and ")[0].split(")")[0].split(";")[0]
+    assert all(0 <= int(v) < len(V) for v in shown.split(", "))
 
 
 def test_progress_reports_stages_and_cancels(genus2):
