@@ -5,7 +5,6 @@
 #include "graph_search.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -865,6 +864,12 @@ std::vector<SplitSearch> split_searches(const Connectivity& c, const std::vector
   return out;
 }
 
+// A splitting search left with a piece it cannot split, and how many loops it had by then.
+struct PantsStuck : TopologyError {
+  PantsStuck(const std::string& what, int loops_found) : TopologyError(what), found(loops_found) {}
+  int found;
+};
+
 // Splits of the one planar piece that g jointly non-separating loops leave (a sphere with 2g
 // holes) until every piece is a pair of pants: 2g - 3 more loops, each the shortest found that
 // keeps the system admissible (searches in order of their lower bounds, each pruned by the best
@@ -949,8 +954,9 @@ std::vector<Loop> split_to_pants(const TriMesh& mesh, const Connectivity& c, int
         which = ": no splitting loop fits between loops " + list(piece_loops);
         if (!glued.empty()) which += " (loops " + list(glued) + " lie too close together for a loop to pass between them)";
       }
-      throw TopologyError("found only " + std::to_string(loops.size()) + " of " + std::to_string(3 * genus - 3) +
-                          " pants loops" + which + "; give loops by hand");
+      throw PantsStuck("found only " + std::to_string(loops.size()) + " of " + std::to_string(3 * genus - 3) +
+                           " pants loops" + which + "; give loops by hand",
+                       static_cast<int>(loops.size()));
     }
     loops.push_back({std::move(best), o.weight});
   }
@@ -971,11 +977,10 @@ std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int ge
     try {
       return split_to_pants(mesh, c, genus, o, std::move(spaced), true);
     } catch (const TopologyError& second) {
-      // "found only N of ...": keep the message of the attempt with more loops.
+      // Keep the error of the attempt that found more loops.
       auto found = [](const TopologyError& e) {
-        const std::string m = e.what();
-        const auto at = m.find("only ");
-        return at == std::string::npos ? 0 : std::atoi(m.c_str() + at + 5);
+        const auto* stuck = dynamic_cast<const PantsStuck*>(&e);
+        return stuck ? stuck->found : 0;
       };
       if (found(second) > found(first)) throw;
       throw first;
