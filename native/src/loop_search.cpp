@@ -181,6 +181,37 @@ bool jointly_non_separating(const Connectivity& c, const std::vector<Loop>& loop
 std::vector<Loop> handle_loops_from(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
                                     int roots);
 
+// Adds to `kept` the shortest greedy generator of the surface cut to its `passable` vertices
+// (from roots spread over them) that keeps the set admissible and jointly non-separating;
+// false if there is none.
+bool add_shortest_generator(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
+                            const std::vector<double>& len, const std::vector<char>& passable, std::vector<Loop>& kept) {
+  const int first = static_cast<int>(std::find(passable.begin(), passable.end(), 1) - passable.begin());
+  if (first == c.n_vertices) return false;
+  std::vector<std::vector<int>> cand;
+  for (int root : spread_roots(c, len, first, o.roots, passable)) {
+    auto loops = generator_loops(c, len, root, passable);
+    cand.insert(cand.end(), std::make_move_iterator(loops.begin()), std::make_move_iterator(loops.end()));
+  }
+  std::vector<double> length(cand.size());
+  for (size_t i = 0; i < cand.size(); ++i) length[i] = loop_length(mesh, cand[i]);
+  std::vector<int> order(cand.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return length[a] < length[b]; });
+  for (int i : order) {
+    kept.push_back({cand[i], o.weight});
+    bool added = false;
+    try {
+      initial_foliation(c, genus, kept);
+      added = jointly_non_separating(c, kept);
+    } catch (const Error&) {
+    }
+    if (added) return true;
+    kept.pop_back();
+  }
+  return false;
+}
+
 // Completes `kept` with greedy generators of the surface cut along it (of its vertices off the
 // kept loops and their rings, so every generator is disjoint from them and their strips stay
 // apart), shortest first, each kept if the set stays admissible and non-separating.  The
@@ -196,30 +227,7 @@ void complete_handles(const TriMesh& mesh, const Connectivity& c, int genus, con
         passable[v] = 0;
         for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) passable[c.star_nbr[k]] = 0;
       }
-    const int first = static_cast<int>(std::find(passable.begin(), passable.end(), 1) - passable.begin());
-    if (first == c.n_vertices) return;
-    std::vector<std::vector<int>> cand;
-    for (int root : spread_roots(c, len, first, o.roots, passable)) {
-      auto loops = generator_loops(c, len, root, passable);
-      cand.insert(cand.end(), std::make_move_iterator(loops.begin()), std::make_move_iterator(loops.end()));
-    }
-    std::vector<double> length(cand.size());
-    for (size_t i = 0; i < cand.size(); ++i) length[i] = loop_length(mesh, cand[i]);
-    std::vector<int> order(cand.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return length[a] < length[b]; });
-    bool added = false;
-    for (int i : order) {
-      kept.push_back({cand[i], o.weight});
-      try {
-        initial_foliation(c, genus, kept);
-        added = jointly_non_separating(c, kept);
-      } catch (const Error&) {
-      }
-      if (added) break;
-      kept.pop_back();
-    }
-    if (!added) return;
+    if (!add_shortest_generator(mesh, c, genus, o, len, passable, kept)) return;
   }
 }
 
@@ -267,13 +275,6 @@ std::vector<Loop> handle_loops_from(const TriMesh& mesh, const Connectivity& c, 
   return kept;
 }
 
-// The cost of a vertex cycle under per-edge costs.
-double cycle_cost(const Connectivity& c, const std::vector<double>& cost, const std::vector<int>& cycle) {
-  double sum = 0.0;
-  for (size_t k = 0; k < cycle.size(); ++k) sum += cost[c.edge_between(cycle[k], cycle[(k + 1) % cycle.size()])];
-  return sum;
-}
-
 // Hop distance (edges) from the vertices of the loops, capped at `cap`.
 std::vector<int> hops_from(const Connectivity& c, const std::vector<Loop>& loops, int cap) {
   std::vector<int> hop(c.n_vertices, cap);
@@ -292,11 +293,11 @@ std::vector<int> hops_from(const Connectivity& c, const std::vector<Loop>& loops
 }
 
 // Handles that keep room between them (for tunnels and splitting loops to pass): one at a time,
-// the shortest (under `len`) generator of the surface cut along those so far that keeps the set
+// the shortest generator of the surface cut along those so far that keeps the set
 // admissible and non-separating, taken among the vertices `clearance` edges or more off them
 // (5, then 4, 3, 2: far handles come first, crowded ones last).  Fewer than g if none is left.
-std::vector<Loop> spaced_handle_loops(const Connectivity& c, int genus, const AutoLoopOptions& o,
-                                      const std::vector<double>& len) {
+std::vector<Loop> spaced_handle_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
+  const auto len = edge_lengths(mesh, c);
   std::vector<Loop> kept;
   while (static_cast<int>(kept.size()) < genus) {
     const auto hop = hops_from(c, kept, 8);
@@ -304,28 +305,7 @@ std::vector<Loop> spaced_handle_loops(const Connectivity& c, int genus, const Au
     for (int clearance : {5, 4, 3, 2}) {
       std::vector<char> passable(c.n_vertices, 0);
       for (int v = 0; v < c.n_vertices; ++v) passable[v] = hop[v] >= clearance;
-      const int first = static_cast<int>(std::find(passable.begin(), passable.end(), 1) - passable.begin());
-      if (first == c.n_vertices) continue;
-      std::vector<std::vector<int>> cand;
-      for (int root : spread_roots(c, len, first, o.roots, passable)) {
-        auto loops = generator_loops(c, len, root, passable);
-        cand.insert(cand.end(), std::make_move_iterator(loops.begin()), std::make_move_iterator(loops.end()));
-      }
-      std::vector<double> length(cand.size());
-      for (size_t i = 0; i < cand.size(); ++i) length[i] = cycle_cost(c, len, cand[i]);
-      std::vector<int> order(cand.size());
-      std::iota(order.begin(), order.end(), 0);
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return length[a] < length[b]; });
-      for (int i : order) {
-        kept.push_back({cand[i], o.weight});
-        try {
-          initial_foliation(c, genus, kept);
-          added = jointly_non_separating(c, kept);
-        } catch (const Error&) {
-        }
-        if (added) break;
-        kept.pop_back();
-      }
+      added = add_shortest_generator(mesh, c, genus, o, len, passable, kept);
       if (added) break;
     }
     if (!added) break;
@@ -346,7 +326,7 @@ std::vector<Loop> tunnel_loops(const TriMesh& mesh, const Connectivity& c, int g
   // the others), tunnels for spaced handles.
   for (int attempt = 0; attempt < 2; ++attempt) {
     const auto handles = attempt == 0 ? handle_loops(mesh, c, genus, o)
-                                      : spaced_handle_loops(c, genus, o, edge_lengths(mesh, c));
+                                      : spaced_handle_loops(mesh, c, genus, o);
     if (static_cast<int>(handles.size()) < genus) break;
     for (int spacing : {2, 1}) {
       auto tunnels = tunnel_loops_for(mesh, c, genus, o, handles, spacing);
@@ -972,7 +952,7 @@ std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int ge
   try {
     return split_to_pants(mesh, c, genus, o, std::move(handles), false);
   } catch (const TopologyError& first) {
-    auto spaced = spaced_handle_loops(c, genus, o, edge_lengths(mesh, c));
+    auto spaced = spaced_handle_loops(mesh, c, genus, o);
     if (static_cast<int>(spaced.size()) < genus) throw;
     try {
       return split_to_pants(mesh, c, genus, o, std::move(spaced), true);
