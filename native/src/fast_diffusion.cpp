@@ -1,7 +1,10 @@
 #include "hqd/fast_diffusion.h"
 
+#include "hqd/pole_repair.h"
+
 #include "hqd/errors.h"
 #include "hqd/foliation.h"
+#include "hqd/pole_repair.h"
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -431,8 +434,10 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   double previous_energy = dirichlet_energy(alpha, F);
   if (!capped) whitehead(std::max(opts.fast.warm_tolerance, opts.tolerance), cap - moves);
   const long long repair = opts.fast.repair_moves > 0 ? opts.fast.repair_moves : std::max(1000, c.n_vertices);
-  int round = 0;
-  for (; round < opts.fast.max_rounds && !capped && !converged; ++round) {
+  int round = 0, first_round = 0;
+  ClassFloors floors;
+  for (int pass = 0;; ++pass) {
+  for (; round < first_round + opts.fast.max_rounds && !capped && !converged; ++round) {
     const FixedCombinatoricsStep st = solve(F);
     if (worst_step(c, alpha, F, tau, threshold) <= threshold) {
       converged = true;
@@ -458,6 +463,27 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   if (!converged && !capped && !stalled) {
     converged = whitehead(opts.tolerance, cap - moves).converged;
   }
+  // Poles that no move removes (dead-end strips of the foliation graph): collapse each into a
+  // zero by a regular disk (pole_repair.h), then run the rounds again.
+  if (capped || pass >= opts.fast.pole_repair_passes || classify(c, F, tau).poles.empty()) break;
+  // Each kept disk must leave every loop's class-test measure at least its value on F(0)
+  // (pole_repair.h): checked once for the whole pass, and if that fails the pass is redone with
+  // the check after every disk.
+  if (floors.odd_edges.empty()) floors = class_floors(c, initial, tau);
+  const double slack = 1e-7 * weight_max;
+  const std::vector<double> before_pass = F;
+  PoleRepairResult pr = repair_poles(c, alpha, F, tau);
+  if (pr.repaired > 0 && !floors.holds(c, F, slack)) {
+    F = before_pass;
+    pr = repair_poles(c, alpha, F, tau, {}, [&](const std::vector<double>& X) { return floors.holds(c, X, slack); });
+  }
+  if (pr.repaired == 0) break;
+  r.pole_repairs += pr.repaired;
+  converged = stalled = false;
+  plateau = 0;
+  previous_energy = dirichlet_energy(alpha, F);
+  first_round = round;
+  }
 
   // Safety net: a run that did not converge or left a pole is redone by the paper's method
   // from F(0), so that Fast is never worse than Whitehead (seen: 1 of 3 configurations on
@@ -478,6 +504,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     p.solves = stepper.solves();
     p.solve_seconds = solve_seconds;
     p.fell_back = true;
+    p.pole_repairs = r.pole_repairs;
     return p;
   }
   report("stage3", moves, dirichlet_energy(alpha, F), 1.0);

@@ -24,17 +24,16 @@ Loop torus_meridian(int /*nu*/, int nv, int i0, double weight) {
   return L;
 }
 
-std::vector<double> linear_torus_foliation(const Connectivity& c, const std::vector<double>& alpha, int nu, int nv,
-                                           double w) {
-  auto ring = [nv](int v) { return v / nv; };
+namespace {
+
+// |du| per edge for the u minimising sum alpha (u_b - u_a + jump_ab)^2 (edges oriented from their
+// lower to their higher vertex), by an Eigen LDLT solve with one vertex pinned.
+std::vector<double> harmonic_with_jump(const Connectivity& c, const std::vector<double>& alpha,
+                                       const std::vector<double>& jump) {
   std::vector<Eigen::Triplet<double>> trip;
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(c.n_vertices);
-  std::vector<double> jump(c.n_edges, 0.0);
   for (int e = 0; e < c.n_edges; ++e) {
     const int a = c.edge_vertices[e][0], b = c.edge_vertices[e][1];
-    // Oriented a -> b: crossing from ring nu-1 to ring 0 adds w.
-    if (ring(a) == nu - 1 && ring(b) == 0) jump[e] = w;
-    if (ring(a) == 0 && ring(b) == nu - 1) jump[e] = -w;
     trip.push_back({a, a, alpha[e]});
     trip.push_back({b, b, alpha[e]});
     trip.push_back({a, b, -alpha[e]});
@@ -50,6 +49,53 @@ std::vector<double> linear_torus_foliation(const Connectivity& c, const std::vec
   std::vector<double> F(c.n_edges);
   for (int e = 0; e < c.n_edges; ++e) F[e] = std::abs(u[c.edge_vertices[e][1]] - u[c.edge_vertices[e][0]] + jump[e]);
   return F;
+}
+
+}  // namespace
+
+std::vector<double> linear_torus_foliation(const Connectivity& c, const std::vector<double>& alpha, int nu, int nv,
+                                           double w) {
+  auto ring = [nv](int v) { return v / nv; };
+  std::vector<double> jump(c.n_edges, 0.0);
+  for (int e = 0; e < c.n_edges; ++e) {
+    const int a = c.edge_vertices[e][0], b = c.edge_vertices[e][1];
+    // Oriented a -> b: crossing from ring nu-1 to ring 0 adds w.
+    if (ring(a) == nu - 1 && ring(b) == 0) jump[e] = w;
+    if (ring(a) == 0 && ring(b) == nu - 1) jump[e] = -w;
+  }
+  return harmonic_with_jump(c, alpha, jump);
+}
+
+std::vector<double> linear_one_loop_foliation(const Connectivity& c, const std::vector<double>& alpha,
+                                              const std::vector<double>& F0, double w) {
+  // The rungs (F0 > 0) carry the jump; orient them so that it sums to 0 around every face: a
+  // strip face holds two rungs, and the second one's orientation follows from the first's.
+  auto along = [&](int f, int e) {  // +1 if e, oriented low -> high vertex, runs with face f
+    for (int i = 0; i < 3; ++i)  // face_edges[f][i] runs from corner i + 1 to corner i + 2
+      if (c.face_edges[f][i] == e) return c.face_vertices[f][(i + 1) % 3] == c.edge_vertices[e][0] ? 1.0 : -1.0;
+    return 0.0;
+  };
+  std::vector<double> jump(c.n_edges, 0.0);
+  std::vector<int> todo;
+  for (int e = 0; e < c.n_edges && todo.empty(); ++e)
+    if (F0[e] > 0.0) jump[e] = w, todo.push_back(e);
+  while (!todo.empty()) {
+    const int e = todo.back();
+    todo.pop_back();
+    for (int f : c.edge_faces[e]) {
+      int other = -1, rungs = 0;
+      for (int x : c.face_edges[f])
+        if (F0[x] > 0.0) ++rungs, other = x == e ? other : x;
+      EXPECT_EQ(rungs, 2) << "F0 is not one loop's strip";
+      if (rungs != 2) continue;
+      const double want = -jump[e] * along(f, e) / along(f, other);
+      if (jump[other] == 0.0) jump[other] = want, todo.push_back(other);
+      else EXPECT_EQ(jump[other], want) << "the strip's rungs cannot be oriented";
+    }
+  }
+  for (int e = 0; e < c.n_edges; ++e)
+    EXPECT_EQ(F0[e] > 0.0, jump[e] != 0.0) << "a rung of F0 was not reached from the first";
+  return harmonic_with_jump(c, alpha, jump);
 }
 
 TriMesh sheared_torus(int nu, int nv, int shift, double R, double r) {

@@ -30,6 +30,13 @@ Loop torus_meridian(int nu, int nv, int i0, double weight = 1.0);
 std::vector<double> linear_torus_foliation(const Connectivity& c, const std::vector<double>& alpha, int nu, int nv,
                                            double w);
 
+/// On any genus-1 mesh with one loop whose initial foliation is F0 (loops.h): the harmonic
+/// function with jump w across the loop's rungs, by an independent Eigen LDLT solve (the jump's
+/// signs propagated through the strip faces); returns |du| per edge.  This is the harmonic
+/// foliation of the loop's class (a torus has no zeros).
+std::vector<double> linear_one_loop_foliation(const Connectivity& c, const std::vector<double>& alpha,
+                                              const std::vector<double>& F0, double w);
+
 /// A torus grid whose rows are sheared by `shift` quads once around the tube, each quad split
 /// along its LONG diagonal: obtuse angles everywhere, hundreds of negative cotangent weights.
 /// Vertex (i, j) = i * nv + j (theta = 2 pi (i + shift j / nv) / nu, phi = 2 pi j / nv); row

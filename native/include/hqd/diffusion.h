@@ -61,6 +61,9 @@ struct FastDiffusionOptions {
   bool move_zero_spoke_vertices = true;  ///< regular vertices with zero spokes move in the solves
                                          ///< (false: they stay fixed, as before; for comparison)
   bool absorb_stuck_poles = true;  ///< DiffusionOptions::absorb_stuck_poles for Fast's Whitehead moves
+  int pole_repair_passes = 8;      ///< stage 3 ended with poles: replace a disk around each
+                                   ///< (pole_repair.h) and run the rounds again, at most this
+                                   ///< often; 0: never
 };
 
 /// Reported to the progress callback; return false from it to cancel (throws Cancelled).
@@ -121,6 +124,7 @@ struct DiffusionResult {
   int rounds = 0;                   ///< solve + repair rounds
   double solve_seconds = 0.0;       ///< assembling, factorizing and solving
   bool fell_back = false;           ///< Fast ended unconverged or with a pole and was redone by Whitehead
+  int pole_repairs = 0;             ///< disks replaced by pole_repair.h
 };
 
 /// \pre F0 valid on every face, alpha > 0, weight_max > 0.

@@ -39,7 +39,11 @@
 //      (they move the zeros and the pinned vertices, where the combinatorics must change),
 //      until the stopping rule of diffusion.h holds right after a solve or after the moves.
 //      After `fast.max_rounds` rounds, plain Whitehead stage 3 finishes.
-// Every step lowers the energy and keeps F valid; zeros move only by Whitehead moves.
+//   4. poles left (at the tips of dead-end strips of the foliation graph, where no move removes
+//      them): each is collapsed into a zero by a regular disk (pole_repair.h), checked against
+//      the loops' class floors, and step 3 runs again; at most `fast.pole_repair_passes` times.
+// Every step lowers the energy and keeps F valid; zeros move only by Whitehead moves and by the
+// disks of step 4.
 // docs/benchmarks.md measures it against the Whitehead solver.
 #pragma once
 

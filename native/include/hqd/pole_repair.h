@@ -1,0 +1,79 @@
+// hqd/pole_repair.h -- removing a pole that single-vertex moves cannot: collapse it into a zero.
+//
+// The three-step diffusion (diffusion.h) can end at a local minimum with poles: on 3holes_15k
+// with its handle loops, 6 one-prong poles at the tips of dead-end strips of the foliation graph,
+// 7 to 18 rings from the nearest zero, every neighbour balanced (docs/algorithm-notes.md Sec. 3).
+// No descent move, and no chain of them, moves such a pole, yet the energy nearby is far from
+// minimal.
+//
+// The repair is the classical Whitehead move on a saddle connection (Fathi, Laudenbach &
+// Poenaru, "Thurston's work on surfaces", Exp. 5; Zhao, Wang & Wang Sec. 3): a 1-prong pole and a
+// 3-prong zero joined inside a disk collapse into a regular point, so the foliation of the disk
+// can be replaced by a regular one with the same values on the disk's boundary, and the class
+// (the transverse measures of closed curves) does not change.  Discretely:
+//   1. the disk: the vertices within `r` rings of a shortest edge path from the pole to the
+//      nearest zero (a zero vertex or a corner of a zero face), holes filled; its boundary
+//      vertices must all be regular, with two sectors and no zero spoke, and it must be a disk
+//      (Euler characteristic 1);
+//   2. the boundary's natural coordinate u: walking boundary edges, u changes by +-F, the sign
+//      read from the sectors at each end (a regular vertex's two sectors are the spokes towards
+//      higher and lower u), and it must close up consistently (it does when the disk's index
+//      sum is 0);
+//   3. u inside: the harmonic extension, L_II u_I = -L_IB u_B with the cotangent weights alpha;
+//   4. F = |u_i - u_j| on every edge with an interior end: every face of the disk is closed (the
+//      middle value of u is its tight corner), hence valid; boundary edges keep their values.
+// It is kept only if it lowers the energy and leaves no more poles among the disk's vertices than
+// before (the new values can make a boundary vertex singular; then the disk takes that vertex
+// and its ring in and is solved again, up to 4 times); then the diffusion continues from it.  The
+// radius grows from 1 to `max_radius`, and the partner from the nearest zero to the
+// `zeros_tried`-th, until one is kept.
+//
+// The class.  The collapse keeps the class only when the pole and the zero lie on one leaf.
+// That holds at the tip of a dead-end strip (the strip is a critical leaf from a junction zero),
+// but not for any pole: on a procedural genus-2 surface the GTP baseline left a pole whose
+// replacement lowered the transverse measure of the curves crossing the loop from 1 to 0.999812
+// (tests/cpp/test_pole_repair.cpp).  No measure can fall below its value on F(0) without the
+// class changing (edge paths are curves, and F(0) realizes the class's measures exactly), so
+// `keeps_class`, if given, is asked after every replacement and a replacement it refuses is
+// undone.  fast_diffuse passes the loops' measures (ClassFloors below).  This is a necessary
+// test, not a proof: a class change that lowers none of those measures would pass it.
+#pragma once
+
+#include "hqd/mesh.h"
+
+#include <functional>
+#include <vector>
+
+namespace hqd {
+
+struct PoleRepairOptions {
+  int max_radius = 6;  ///< tube radius around the pole-to-zero path, in rings
+  int zeros_tried = 4;  ///< partners tried, nearest first (a tube can take in a second zero)
+};
+
+struct PoleRepairResult {
+  int poles_before = 0;     ///< vertex poles of F on entry
+  int repaired = 0;         ///< disks replaced (at most one per pole)
+  double energy_change = 0.0;  ///< sum over the kept replacements (< 0)
+};
+
+/// Called with the foliation after a replacement; false undoes it.
+using ClassCheck = std::function<bool(const std::vector<double>& F)>;
+
+/// Tries one disk replacement around every vertex pole of F, in place.
+/// \pre F valid on every face, alpha > 0 on every edge, tau as in diffusion.h.
+PoleRepairResult repair_poles(const Connectivity& c, const std::vector<double>& alpha, std::vector<double>& F,
+                              double tau, const PoleRepairOptions& opts = {}, const ClassCheck& keeps_class = {});
+
+/// The measures a Whitehead-equivalent foliation can never go below: for each loop's rungs (the
+/// edges where F(0) is positive, grouped into loops by the strip faces joining them), the
+/// class-test measure odd_path_measure on F(0) (foliation.h).
+struct ClassFloors {
+  std::vector<std::vector<int>> odd_edges;  ///< one rung set per loop
+  std::vector<double> floor;                ///< odd_path_measure(F(0), rungs)
+  /// True if every measure of F is at least its floor minus `slack`.
+  bool holds(const Connectivity& c, const std::vector<double>& F, double slack) const;
+};
+ClassFloors class_floors(const Connectivity& c, const std::vector<double>& F0, double tau);
+
+}  // namespace hqd
