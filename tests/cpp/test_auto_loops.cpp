@@ -103,19 +103,20 @@ TEST(AutoLoops, PantsProcedural) {
 }
 
 // Every closed genus >= 1 shared mesh: the systems exist and are admissible; the diffusion runs
-// on the small ones (the larger ones belong to the benchmark).  wheel_28k (genus 11, slivers down
-// to 0.07 degrees, a coarse hub whose shortest handles crowd) gets its tunnels from spaced handles.
+// on the meshes up to 10k vertices (the larger ones belong to the benchmark; 3holes_15k's handles
+// are diffused in test_pole_repair).  wheel_28k (genus 11, slivers down to 0.07 degrees, a coarse
+// hub whose shortest handles crowd) gets its tunnels from spaced handles.
 TEST(AutoLoops, SharedMeshes) {
   struct Case {
     const char* file;
     bool handles, tunnels, diffuse;
   };
   const Case cases[] = {
-      {"trefoil_knot_1k.off", true, true, true}, {"bob_5k.off", true, true, false},
-      {"kitten_10k.off", true, true, false},     {"rocker_arm_10k.obj", true, true, false},
-      {"kitten_53k.obj", true, true, false},     {"eight_5k.off", true, true, false},
-      {"sculpt_6k.off", true, true, false},      {"3holes_4k.off", true, true, true},
-      {"3holes_15k.off", true, true, false},     {"genus3_7k.off", true, true, false},
+      {"trefoil_knot_1k.off", true, true, true}, {"bob_5k.off", true, true, true},
+      {"kitten_10k.off", true, true, true},      {"rocker_arm_10k.obj", true, true, true},
+      {"kitten_53k.obj", true, true, false},     {"eight_5k.off", true, true, true},
+      {"sculpt_6k.off", true, true, true},       {"3holes_4k.off", true, true, true},
+      {"3holes_15k.off", true, true, false},     {"genus3_7k.off", true, true, true},
       {"fertility_4k.off", true, true, true},    {"deckel_5k.off", true, true, true},
       {"fertility_23k.off", true, true, false},  {"botijo_41k.off", true, true, false},
       {"seahorse_50k.off", true, true, false},   {"wheel_28k.off", true, true, false},
@@ -133,10 +134,9 @@ TEST(AutoLoops, SharedMeshes) {
 }
 
 // Pants on every closed genus >= 1 shared mesh (3g - 3 loops, 2g - 2 pairs of pants); the
-// diffusion from them on one small mesh (< 12k vertices) of each genus 2, 3, 4, and deckel_5k
-// (inward normals).  At genus 1 pants are the handle loop (diffused in SharedMeshes).  Not on
-// sculpt_6k, where it ends with a pole, unconverged, as from its tunnel loops (slivers down to
-// 0.9 degrees); genus3_7k is left out for time.  Known gaps:
+// diffusion from them on the genus 2-4 meshes up to 15k vertices (3holes_15k: its pants end with
+// 2 poles unless the pole repair of pole_repair.h collapses them).  At genus 1 pants are the
+// handle loop (diffused in SharedMeshes).  Known gaps:
 // seahorse_50k (16 of 21 loops) and wheel_28k (25 of 30, from spaced handles): their loops crowd
 // (a cluster of three tiny handles; a coarse hub whose walls are one triangle row), so some
 // piece keeps >= 3 boundaries whose rings touch, and no loop fits between them.
@@ -148,8 +148,8 @@ TEST(AutoLoops, PantsSharedMeshes) {
   const Case cases[] = {
       {"trefoil_knot_1k.off", false}, {"bob_5k.off", false},       {"kitten_10k.off", false},
       {"rocker_arm_10k.obj", false}, {"kitten_53k.obj", false},    {"eight_5k.off", true},
-      {"sculpt_6k.off", false},      {"3holes_4k.off", true},      {"3holes_15k.off", false},
-      {"genus3_7k.off", false},      {"fertility_4k.off", true},   {"deckel_5k.off", true},
+      {"sculpt_6k.off", true},       {"3holes_4k.off", true},      {"3holes_15k.off", true},
+      {"genus3_7k.off", true},       {"fertility_4k.off", true},   {"deckel_5k.off", true},
       {"fertility_23k.off", false},  {"botijo_41k.off", false},
   };
   int found = 0;
