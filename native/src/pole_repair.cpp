@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 namespace hqd {
@@ -32,19 +33,19 @@ class DiskRepair {
   // where it breaks the boundary's indices); true if a replacement was kept.
   bool attempt(int p, int zero_rank, int r, double& energy_change) {
     if (!build_disk(p, zero_rank, r)) return clear(false);
-    for (int grow = 0;; ++grow) {
+    for (int regrown = 0;; ++regrown) {
       if (!boundary_u()) return clear(false);
       solve_interior();
       std::vector<int> broken;
       if (replace(energy_change, broken)) return clear(true);
-      if (broken.empty() || grow >= kRegrow) return clear(false);
+      if (broken.empty() || regrown >= kRegrow) return clear(false);
       // Boundary vertices that the new values make singular: take them and their ring in.
-      std::vector<int> seeds = inner_;
+      std::vector<int> order = inner_;
+      order.insert(order.end(), broken.begin(), broken.end());
       for (int b : broken)
-        for (int k = c_.star_begin[b]; k < c_.star_begin[b + 1]; ++k) seeds.push_back(c_.star_nbr[k]);
-      seeds.insert(seeds.end(), broken.begin(), broken.end());
+        for (int k = c_.star_begin[b]; k < c_.star_begin[b + 1]; ++k) order.push_back(c_.star_nbr[k]);
       clear(false);
-      if (!finish_disk(seeds)) return clear(false);
+      if (!grow(order) || in_[p] != kInner) return clear(false);
     }
   }
 
@@ -60,96 +61,113 @@ class DiskRepair {
   }
 
   // The path from p to the vertex of the zero_rank-th nearest zero (0: the nearest), widened by
-  // r rings, holes filled.
+  // r rings, grown one vertex at a time so that it stays a disk.
   bool build_disk(int p, int zero_rank, int r) {
     const int nv = c_.n_vertices;
-    // zero[v]: 1 + the id of a zero at v (a zero vertex, or a corner of a zero face), else 0.
-    std::vector<int> zero(nv, 0);
-    for (int v = 0; v < nv; ++v)
-      if (vertex_index(c_, F_, v, tau_) < 0) zero[v] = 1 + v;
-    for (int f = 0; f < c_.n_faces; ++f)
-      if (face_index(c_, F_, f, tau_) < 0)
-        for (int v : c_.face_vertices[f]) zero[v] = 1 + nv + f;
-    std::vector<int> parent(nv, -2), queue{p}, seen;
-    parent[p] = -1;
+    if (zero_.empty()) {
+      // zero_[v]: 1 + the id of a simple zero at v (a zero vertex of index -1, or a corner of a
+      // zero face), else 0.  A pole and a simple zero make a regular point; a double zero would
+      // not.  Recomputed after every kept disk.
+      zero_.assign(nv, 0);
+      for (int v = 0; v < nv; ++v)
+        if (vertex_index(c_, F_, v, tau_) == -1) zero_[v] = 1 + v;
+      for (int f = 0; f < c_.n_faces; ++f)
+        if (face_index(c_, F_, f, tau_) < 0)
+          for (int v : c_.face_vertices[f]) zero_[v] = 1 + nv + f;
+    }
+    const std::vector<int>& zero = zero_;
+    // Nearest in the transverse measure: a path along the pole's leaf crosses no leaf, so the
+    // zero it reaches first is the one on (or nearest to) that leaf.  A small cost per edge
+    // keeps the paths short where F is 0.
+    double fmax = 0.0;
+    for (double x : F_) fmax = std::max(fmax, x);
+    const double per_edge = 1e-6 * fmax;
+    std::vector<int> parent(nv, -2), seen;
+    std::vector<double> dist(nv, INFINITY);
+    using Item = std::pair<double, int>;
+    std::vector<Item> heap{{0.0, p}};
+    dist[p] = 0.0, parent[p] = -1;
     int z = -1;
-    for (size_t h = 0; h < queue.size() && z < 0; ++h) {
-      const int x = queue[h];
+    while (!heap.empty() && z < 0) {
+      std::pop_heap(heap.begin(), heap.end(), std::greater<Item>());
+      const auto [d, x] = heap.back();
+      heap.pop_back();
+      if (d > dist[x]) continue;
       if (zero[x] && std::find(seen.begin(), seen.end(), zero[x]) == seen.end()) {
         if (static_cast<int>(seen.size()) == zero_rank) z = x;
         seen.push_back(zero[x]);
       }
-      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1] && z < 0; ++k)
-        if (parent[c_.star_nbr[k]] == -2) parent[c_.star_nbr[k]] = x, queue.push_back(c_.star_nbr[k]);
+      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k) {
+        const int w = c_.star_nbr[k];
+        const double dw = d + F_[c_.star_spoke[k]] + per_edge;
+        if (dw < dist[w]) dist[w] = dw, parent[w] = x, heap.push_back({dw, w}), std::push_heap(heap.begin(), heap.end(), std::greater<Item>());
+      }
     }
     if (z < 0) return false;
-    std::vector<int> ring(nv, -1), grow;
-    for (int x = z; x != -1; x = parent[x]) ring[x] = 0, grow.push_back(x);
-    for (size_t h = 0; h < grow.size(); ++h) {
-      const int x = grow[h];
+    std::vector<int> ring(nv, -1), order;
+    for (int x = z; x != -1; x = parent[x]) ring[x] = 0, order.push_back(x);
+    std::reverse(order.begin(), order.end());  // p first
+    for (size_t h = 0; h < order.size(); ++h) {
+      const int x = order[h];
       if (ring[x] >= r) continue;
       for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k)
-        if (ring[c_.star_nbr[k]] < 0) ring[c_.star_nbr[k]] = ring[x] + 1, grow.push_back(c_.star_nbr[k]);
+        if (ring[c_.star_nbr[k]] < 0) ring[c_.star_nbr[k]] = ring[x] + 1, order.push_back(c_.star_nbr[k]);
     }
-    return finish_disk(grow);
+    return grow(order) && in_[p] == kInner && in_[z] == kInner;
   }
 
-  // The disk made of `seeds` (marked interior), its holes and its boundary ring; false if it
-  // is not a disk.
-  bool finish_disk(const std::vector<int>& seeds) {
-    const int nv = c_.n_vertices;
-    for (int x : seeds) mark(x, kInner);
-    // Holes: the faces away from the tube fall into components by shared edges; all but the
-    // largest are enclosed by it, and their vertices join the interior.
-    {
-      std::vector<int> comp(c_.n_faces, -1), sizes;
-      auto touches = [&](int f) {
-        for (int v : c_.face_vertices[f])
-          if (in_[v] == kInner) return true;
-        return false;
-      };
-      for (int f0 = 0; f0 < c_.n_faces; ++f0) {
-        if (comp[f0] >= 0 || touches(f0)) continue;
-        const int id = static_cast<int>(sizes.size());
-        sizes.push_back(0);
-        std::vector<int> stack{f0};
-        comp[f0] = id;
-        while (!stack.empty()) {
-          const int f = stack.back();
-          stack.pop_back();
-          ++sizes[id];
-          for (int e : c_.face_edges[f])
-            for (int g : c_.edge_faces[e])
-              if (comp[g] < 0 && !touches(g)) comp[g] = id, stack.push_back(g);
-        }
-      }
-      if (sizes.empty()) return false;
-      const int big = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
-      std::vector<char> outside(nv, 0);
-      for (int f = 0; f < c_.n_faces; ++f)
-        if (comp[f] == big)
-          for (int v : c_.face_vertices[f]) outside[v] = 1;
-      for (int f = 0; f < c_.n_faces; ++f)
-        for (int v : c_.face_vertices[f])
-          if (!outside[v] && in_[v] != kInner) mark(v, kInner);
+  // The disk whose interior takes in, in this order and as far as it stays a disk, the vertices
+  // of `order` (order[0] first; the others once they touch it).
+  bool grow(const std::vector<int>& order) {
+    if (order.empty() || !add_inner(order[0])) return false;
+    for (bool added = true; added;) {
+      added = false;
+      for (int v : order)
+        if (in_[v] == kBoundary && add_inner(v)) added = true;
     }
-    for (int x : std::vector<int>(touched_))
-      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k)
-        if (in_[c_.star_nbr[k]] == kOut) mark(c_.star_nbr[k], kBoundary);
     for (int x : touched_) (in_[x] == kInner ? inner_ : boundary_).push_back(x);
-    // Faces with an interior corner; a disk has V - E + F = 1.
-    std::vector<int> edges;
-    for (int x : inner_)
-      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k) {
-        const int f = c_.star_face[k];
-        if (!face_in_[f]) face_in_[f] = 1, faces_.push_back(f);
+    return !boundary_.empty();
+  }
+
+  // Makes v interior if the faces touching the interior stay a disk: the faces of v's star that
+  // are new must form one fan whose inner rim vertices are all outside the disk (otherwise the
+  // disk would close up around a handle or touch itself).
+  bool add_inner(int v) {
+    const int b = c_.star_begin[v], n = c_.valence(v);
+    std::vector<int> rim;  // vertices the disk gains; distinct, or the star is not a disk
+    auto distinct = [&rim] {
+      std::sort(rim.begin(), rim.end());
+      return std::adjacent_find(rim.begin(), rim.end()) == rim.end();
+    };
+    if (touched_.empty()) {
+      for (int k = b; k < b + n; ++k) rim.push_back(c_.star_nbr[k]);
+      if (!distinct()) return false;
+    } else {
+      if (in_[v] != kBoundary) return false;
+      int runs = 0, first = -1, in_disk = 0;
+      for (int k = 0; k < n; ++k) {
+        const bool here = face_in_[c_.star_face[b + k]], before = face_in_[c_.star_face[b + (k + n - 1) % n]];
+        in_disk += here;
+        if (!here && before) ++runs, first = k;
       }
-    for (int f : faces_)
-      for (int e : c_.face_edges[f]) edges.push_back(e);
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-    const long chi = static_cast<long>(touched_.size()) - static_cast<long>(edges.size()) + static_cast<long>(faces_.size());
-    return chi == 1;
+      if (in_disk < n) {
+        if (runs != 1) return false;
+        // New faces first .. last lie between spokes first .. last + 1; the spokes strictly
+        // inside the fan lead to its new rim vertices.
+        for (int j = (first + 1) % n; !face_in_[c_.star_face[b + j]]; j = (j + 1) % n) {
+          if (in_[c_.star_nbr[b + j]] != kOut) return false;
+          rim.push_back(c_.star_nbr[b + j]);
+        }
+        if (!distinct()) return false;
+      }
+    }
+    mark(v, kInner);
+    for (int k = b; k < b + n; ++k) {
+      const int f = c_.star_face[k];
+      if (!face_in_[f]) face_in_[f] = 1, faces_.push_back(f);
+      if (in_[c_.star_nbr[k]] == kOut) mark(c_.star_nbr[k], kBoundary);
+    }
+    return true;
   }
 
   void mark(int v, char what) {
@@ -183,7 +201,9 @@ class DiskRepair {
       stack.pop_back();
       for (int k = c_.star_begin[a]; k < c_.star_begin[a + 1]; ++k) {
         const int b = c_.star_nbr[k], e = c_.star_spoke[k];
-        if (in_[b] != kBoundary || !(face_in_[c_.edge_faces[e][0]] || face_in_[c_.edge_faces[e][1]])) continue;
+        // Walk the disk's boundary only (one face of e in the disk): a chord, both faces in it,
+        // could have the pole on one side and the zero on the other.
+        if (in_[b] != kBoundary || face_in_[c_.edge_faces[e][0]] + face_in_[c_.edge_faces[e][1]] != 1) continue;
         const double du = sign_[a] * run_[k] * F_[e];
         const int sb = -sign_[a] * run_[k] * run_[slot(b, e)];  // e leaves b the other way
         if (!sign_[b]) {
@@ -196,6 +216,14 @@ class DiskRepair {
     }
     for (int b : boundary_)
       if (!sign_[b]) return false;
+    // Chords keep their values: u must agree with them.
+    for (int a : boundary_)
+      for (int k = c_.star_begin[a]; k < c_.star_begin[a + 1]; ++k) {
+        const int b = c_.star_nbr[k], e = c_.star_spoke[k];
+        if (in_[b] == kBoundary && face_in_[c_.edge_faces[e][0]] && face_in_[c_.edge_faces[e][1]] &&
+            std::abs(std::abs(u_[a] - u_[b]) - F_[e]) > tol)
+          return false;
+      }
     return true;
   }
 
@@ -247,6 +275,7 @@ class DiskRepair {
     for (int f : faces_) valid = valid && face_valid(c_, F_, f, tau_);
     if (valid && dE < 0.0 && poles() <= before && (!keeps_class_ || keeps_class_(F_))) {
       energy_change = dE;
+      zero_.clear();
       return true;
     }
     for (size_t i = 0; i < boundary_.size(); ++i)
@@ -262,7 +291,7 @@ class DiskRepair {
   const ClassCheck& keeps_class_;
   std::vector<char> in_, face_in_;
   std::vector<double> u_;
-  std::vector<int> sign_, run_;
+  std::vector<int> sign_, run_, zero_;
   std::vector<int> touched_, inner_, boundary_, faces_;
 };
 
@@ -275,6 +304,7 @@ PoleRepairResult repair_poles(const Connectivity& c, const std::vector<double>& 
   for (int v = 0; v < c.n_vertices; ++v)
     if (vertex_index(c, F, v, tau) > 0) poles.push_back(v);
   result.poles_before = static_cast<int>(poles.size());
+  if (result.poles_before > opts.max_poles) return result;
   DiskRepair disk(c, alpha, F, tau, keeps_class);
   for (int p : poles) {
     if (vertex_index(c, F, p, tau) <= 0) continue;  // an earlier disk took it in

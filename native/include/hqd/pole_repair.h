@@ -11,14 +11,17 @@
 // 3-prong zero joined inside a disk collapse into a regular point, so the foliation of the disk
 // can be replaced by a regular one with the same values on the disk's boundary, and the class
 // (the transverse measures of closed curves) does not change.  Discretely:
-//   1. the disk: the vertices within `r` rings of a shortest edge path from the pole to the
-//      nearest zero (a zero vertex or a corner of a zero face), holes filled; its boundary
-//      vertices must all be regular, with two sectors and no zero spoke, and it must be a disk
-//      (Euler characteristic 1);
-//   2. the boundary's natural coordinate u: walking boundary edges, u changes by +-F, the sign
-//      read from the sectors at each end (a regular vertex's two sectors are the spokes towards
-//      higher and lower u), and it must close up consistently (it does when the disk's index
-//      sum is 0);
+//   1. the disk: the faces around the vertices within `r` rings of an edge path from the pole
+//      to the nearest simple zero (a zero vertex of index -1 or a corner of a zero face) in the
+//      transverse measure (the sum of F: along the pole's leaf it is 0), taken in one vertex at
+//      a time and only while they stay a disk (a vertex joins if the faces it adds form one fan
+//      that meets the disk only at its two ends); its boundary vertices must all be regular,
+//      with two sectors and no zero spoke;
+//   2. the boundary's natural coordinate u: walking the boundary edges, u changes by +-F, the
+//      sign read from the sectors at each end (a regular vertex's two sectors are the spokes
+//      towards higher and lower u).  It must close up: the signs do when the disk's index sum is
+//      0, and the values do only when the pole and the zero sit on one leaf (otherwise u has a
+//      period around the pair, the height between their leaves, and the disk is refused);
 //   3. u inside: the harmonic extension, L_II u_I = -L_IB u_B with the cotangent weights alpha;
 //   4. F = |u_i - u_j| on every edge with an interior end: every face of the disk is closed (the
 //      middle value of u is its tight corner), hence valid; boundary edges keep their values.
@@ -28,9 +31,10 @@
 // radius grows from 1 to `max_radius`, and the partner from the nearest zero to the
 // `zeros_tried`-th, until one is kept.
 //
-// The class.  The collapse keeps the class only when the pole and the zero lie on one leaf.
-// That holds at the tip of a dead-end strip (the strip is a critical leaf from a junction zero),
-// but not for any pole: on a procedural genus-2 surface the GTP baseline left a pole whose
+// The class.  The collapse keeps the class only when the pole and the zero lie on one leaf
+// inside the disk.  That holds at the tip of a dead-end strip (the strip is a critical leaf from a
+// junction zero); step 2 refuses pairs on leaves of different heights, but two leaves of one
+// height are not told apart: on a procedural genus-2 surface the GTP baseline left a pole whose
 // replacement lowered the transverse measure of the curves crossing the loop from 1 to 0.999812
 // (tests/cpp/test_pole_repair.cpp).  No measure can fall below its value on F(0) without the
 // class changing (edge paths are curves, and F(0) realizes the class's measures exactly), so
@@ -48,7 +52,9 @@ namespace hqd {
 
 struct PoleRepairOptions {
   int max_radius = 6;  ///< tube radius around the pole-to-zero path, in rings
-  int zeros_tried = 4;  ///< partners tried, nearest first (a tube can take in a second zero)
+  int zeros_tried = 12;  ///< partners tried, nearest in the transverse measure first
+  int max_poles = 100;   ///< more poles than this: nothing is tried (the diffusion failed
+                         ///< elsewhere, e.g. seahorse_50k's handles end unconverged with 4666)
 };
 
 struct PoleRepairResult {
