@@ -5,9 +5,11 @@
 //   bench_diffusion compare [--configs N] [--tol T] [--cap MOVES] [--warm T] [--repair MOVES]
 //                           [--sweep MOVES] [--only whitehead|fast] [--cholmod] MESH...
 //   bench_diffusion series [--tol T] [--whitehead-up-to NV] [--uv] MESH_OR_GENERATOR...
-//   (compare and series also take --fixed-zero-spokes: the first Fast rule, and --no-absorb:
-//   Fast without absorbing stuck poles, both for comparison;
-//   every mode takes --triangulation clamp|intrinsic|auto, default clamp: the input triangulation)
+//   (compare and series also take --fixed-zero-spokes: the first Fast rule, --no-absorb: Fast
+//   without absorbing stuck poles, and --no-pole-repair: Fast without pole_repair.h, all for
+//   comparison; every mode takes --triangulation clamp|intrinsic|auto, default clamp: the input
+//   triangulation, and --loops handles|tunnels|pants: that automatic system instead of the
+//   shuffled configurations)
 //
 // A mesh argument is a file, or "gen:G:RES" for generate_surface({G, RES}).
 // `scaling` uses the first automatic loop of each mesh; it prints a Markdown table of vertices,
@@ -58,8 +60,14 @@ std::string label(const std::string& arg) {
   return slash == std::string::npos ? arg : arg.substr(slash + 1);
 }
 
+// --loops handles|tunnels|pants: every mode runs that automatic system (one configuration)
+// instead of the shuffled admissible configurations.
+std::string g_loops;
+
 std::vector<std::vector<Loop>> configurations(const LoadedMesh& m, int how_many, unsigned seed) {
-  return admissible_configurations(m.mesh, build_connectivity(m.mesh), m.report.genus, how_many, seed);
+  const Connectivity c = build_connectivity(m.mesh);
+  if (!g_loops.empty()) return {automatic_loops(m.mesh, c, m.report.genus, {parse_auto_loop_mode(g_loops)})};
+  return admissible_configurations(m.mesh, c, m.report.genus, how_many, seed);
 }
 
 // The triangulation every run diffuses on (--triangulation; default clamp: the tables in
@@ -258,6 +266,7 @@ struct FastKnobs {
   FastFactorization factorization = FastFactorization::Auto;
   bool fixed_zero_spokes = false;  // --fixed-zero-spokes: the first Fast rule (comparison)
   bool no_absorb = false;          // --no-absorb: Fast without absorbing stuck poles (comparison)
+  bool no_pole_repair = false;     // --no-pole-repair: Fast without pole_repair.h (comparison)
   bool uv = false;                 // --uv (series): also time the natural coordinates
 };
 
@@ -273,6 +282,7 @@ FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap,
   o.diffusion.fast.factorization = k.factorization;
   o.diffusion.fast.move_zero_spoke_vertices = !k.fixed_zero_spokes;
   o.diffusion.fast.absorb_stuck_poles = !k.no_absorb;
+  if (k.no_pole_repair) o.diffusion.fast.pole_repair_passes = 0;
   o.triangulation = g_triangulation;
   return o;
 }
@@ -364,7 +374,7 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--cap MOVES] "
-                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -385,6 +395,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--cholmod")) k.factorization = FastFactorization::Cholmod;
     else if (!std::strcmp(argv[i], "--fixed-zero-spokes")) k.fixed_zero_spokes = true;
     else if (!std::strcmp(argv[i], "--no-absorb")) k.no_absorb = true;
+    else if (!std::strcmp(argv[i], "--no-pole-repair")) k.no_pole_repair = true;
+    else if (!std::strcmp(argv[i], "--loops") && i + 1 < argc) g_loops = argv[++i];
     else if (!std::strcmp(argv[i], "--uv")) k.uv = true;
     else if (!std::strcmp(argv[i], "--triangulation") && i + 1 < argc) {
       const std::string t = argv[++i];
