@@ -71,9 +71,11 @@ class DiskRepair {
       zero_.assign(nv, 0);
       for (int v = 0; v < nv; ++v)
         if (vertex_index(c_, F_, v, tau_) == -1) zero_[v] = 1 + v;
-      for (int f = 0; f < c_.n_faces; ++f)
-        if (face_index(c_, F_, f, tau_) < 0)
+      for (int f = 0; f < c_.n_faces; ++f) {
+        const auto& e = c_.face_edges[f];  // a zero face, not an all-zero one (also index -1)
+        if (face_index(c_, F_, f, tau_) < 0 && F_[e[0]] > tau_ && F_[e[1]] > tau_ && F_[e[2]] > tau_)
           for (int v : c_.face_vertices[f]) zero_[v] = 1 + nv + f;
+      }
     }
     const std::vector<int>& zero = zero_;
     // Nearest in the transverse measure: a path along the pole's leaf crosses no leaf, so the

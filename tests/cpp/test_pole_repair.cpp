@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 using namespace hqd;
@@ -35,12 +34,13 @@ int zero_index(const Classification& cl) {
 }  // namespace
 
 // The GTP baseline (every move allowed) leaves poles on procedural genus-2 surfaces with one
-// loop.  Each kept repair lowers the energy by exactly what it reports, keeps every face valid and
-// the index sum 4 - 4g.  Unguarded, one of these repairs lowers the loop's transverse measure (the
-// class changed: no Whitehead-equivalent foliation goes below its value on F(0)); with the class
-// floors of pole_repair.h the measure stays at the loop's weight.
-TEST(PoleRepair, GuardedRepairKeepsValidityEnergyAndClassOnGtpPoles) {
-  int cases = 0, repaired = 0, lowered_unguarded = 0, poles_before = 0, poles_after = 0;
+// loop.  Unguarded, the repair keeps disks: each lowers the energy by exactly what it reports,
+// keeps every face valid and the index sum 4 - 4g, and the poles go; but one of them lowers the
+// loop's transverse measure (the class changed: no Whitehead-equivalent foliation goes below its
+// value on F(0)).  With the class floors of pole_repair.h that disk is refused and the measure
+// stays at the loop's weight.
+TEST(PoleRepair, ClassFloorsRefuseTheDiskThatChangesTheClassOfAGtpPole) {
+  int cases = 0, kept_unguarded = 0, lowered_unguarded = 0, poles_before = 0, poles_after = 0;
   for (int resolution : {8, 12, 16}) {
     const auto L = test::load_tri_mesh(generate_surface({2, resolution}));
     const Connectivity c = build_connectivity(L.mesh);
@@ -64,31 +64,31 @@ TEST(PoleRepair, GuardedRepairKeepsValidityEnergyAndClassOnGtpPoles) {
       EXPECT_GE(odd_path_measure(c, d.values, init.loops[0].rungs), w - 1e-9);
 
       std::vector<double> unguarded = d.values;
-      repair_poles(c, alpha, unguarded, tau);
+      const PoleRepairResult u = repair_poles(c, alpha, unguarded, tau);
+      const Classification after = classify(c, unguarded, tau);
+      EXPECT_EQ(u.poles_before, vertex_poles(before));
+      EXPECT_EQ(after.invalid_faces, 0);
+      EXPECT_EQ(after.index_sum, 4 - 4 * 2);
+      EXPECT_NEAR(dirichlet_energy(alpha, unguarded) - dirichlet_energy(alpha, d.values), u.energy_change,
+                  1e-9 * dirichlet_energy(alpha, d.values));
+      EXPECT_LE(u.energy_change, 0.0);
+      EXPECT_LE(vertex_poles(after), vertex_poles(before));
+      for (double x : unguarded) ASSERT_TRUE(std::isfinite(x) && x >= 0.0);
+      kept_unguarded += u.repaired;
+      poles_before += vertex_poles(before);
+      poles_after += vertex_poles(after);
       lowered_unguarded += odd_path_measure(c, unguarded, init.loops[0].rungs) < w - 1e-7;
 
       std::vector<double> F = d.values;
-      const PoleRepairResult r =
-          repair_poles(c, alpha, F, tau, {}, [&](const std::vector<double>& X) { return floors.holds(c, X, 1e-7 * w); });
-      const Classification after = classify(c, F, tau);
-      EXPECT_EQ(r.poles_before, vertex_poles(before));
-      EXPECT_EQ(after.invalid_faces, 0);
-      EXPECT_EQ(after.index_sum, 4 - 4 * 2);
-      EXPECT_NEAR(dirichlet_energy(alpha, F) - dirichlet_energy(alpha, d.values), r.energy_change,
-                  1e-9 * dirichlet_energy(alpha, d.values));
-      EXPECT_LE(r.energy_change, 0.0);
-      EXPECT_LE(vertex_poles(after), vertex_poles(before));
-      for (double x : F) ASSERT_TRUE(std::isfinite(x) && x >= 0.0);
+      repair_poles(c, alpha, F, tau, {}, [&](const std::vector<double>& X) { return floors.holds(c, X, 1e-7 * w); });
+      EXPECT_EQ(classify(c, F, tau).invalid_faces, 0);
       EXPECT_GE(odd_path_measure(c, F, init.loops[0].rungs), w - 1e-7) << "the guarded repair changed the class";
-      repaired += r.repaired;
-      poles_before += vertex_poles(before);
-      poles_after += vertex_poles(after);
     }
   }
   ASSERT_GT(cases, 0) << "GTP left no pole on these surfaces: the test needs a new case";
+  EXPECT_GT(kept_unguarded, 0);
+  EXPECT_LT(poles_after, poles_before);
   EXPECT_GT(lowered_unguarded, 0) << "no case shows what the class floors are for: the test needs a new case";
-  printf("GTP cases %d: poles %d -> %d, %d disks kept, %d unguarded runs lowered the measure\n", cases, poles_before,
-         poles_after, repaired, lowered_unguarded);
 }
 
 // 3holes_15k (genus 3) with one handle loop: the three-step diffusion without the repair ends
@@ -119,8 +119,10 @@ TEST(PoleRepair, DeadEndStripPolesOf3holes15k) {
     EXPECT_EQ(cl.invalid_faces, 0);
     EXPECT_EQ(zero_index(cl), 4 - 4 * 3);
     if (r.intrinsic == stuck.intrinsic) EXPECT_LT(r.diffusion.energy, stuck.diffusion.energy);
-    if (loops.size() == 1) {
-      EXPECT_NEAR(odd_path_measure(r.conn, r.diffusion.values, r.loops[0].rungs), loops[0].weight, 1e-6);
+    for (const auto& loop : r.loops) {  // exact for one loop; at least the weight for several
+      const double measure = odd_path_measure(r.conn, r.diffusion.values, loop.rungs);
+      EXPECT_GE(measure, loop.weight - 1e-6);
+      if (loops.size() == 1) EXPECT_NEAR(measure, loop.weight, 1e-6);
     }
   }
 }

@@ -27,7 +27,9 @@
 //      middle value of u is its tight corner), hence valid; boundary edges keep their values.
 // It is kept only if it lowers the energy and leaves no more poles among the disk's vertices than
 // before (the new values can make a boundary vertex singular; then the disk takes that vertex
-// and its ring in and is solved again, up to 4 times); then the diffusion continues from it.  The
+// and its ring in and is solved again, up to 4 times); then the diffusion continues from it.  A
+// kept disk usually takes the pole away; one that only lowers the energy is kept too (the pole
+// may then move in the rounds, and the next pass tries again), and counts in `repaired`.  The
 // radius grows from 1 to `max_radius`, and the partner from the nearest zero to the
 // `zeros_tried`-th, until one is kept.
 //
@@ -39,8 +41,9 @@
 // (tests/cpp/test_pole_repair.cpp).  No measure can fall below its value on F(0) without the
 // class changing (edge paths are curves, and F(0) realizes the class's measures exactly), so
 // `keeps_class`, if given, is asked after every replacement and a replacement it refuses is
-// undone.  fast_diffuse passes the loops' measures (ClassFloors below).  This is a necessary
-// test, not a proof: a class change that lowers none of those measures would pass it.
+// undone.  fast_diffuse checks the loops' measures (ClassFloors below) once after a whole pass
+// and, if one fell below its floor, redoes the pass with them as `keeps_class`.  This is a
+// necessary test, not a proof: a class change that lowers none of those measures would pass it.
 #pragma once
 
 #include "hqd/mesh.h"
@@ -59,7 +62,7 @@ struct PoleRepairOptions {
 
 struct PoleRepairResult {
   int poles_before = 0;     ///< vertex poles of F on entry
-  int repaired = 0;         ///< disks replaced (at most one per pole)
+  int repaired = 0;         ///< disks kept (at most one per pole)
   double energy_change = 0.0;  ///< sum over the kept replacements (< 0)
 };
 
