@@ -60,8 +60,8 @@ class DiskRepair {
     return result;
   }
 
-  // The path from p to the vertex of the zero_rank-th nearest zero (0: the nearest), widened by
-  // r rings, grown one vertex at a time so that it stays a disk.
+  // The path from p to the vertex of the zero_rank-th nearest simple zero (0: the nearest),
+  // widened by r rings, grown one vertex at a time so that it stays a disk.
   bool build_disk(int p, int zero_rank, int r) {
     const int nv = c_.n_vertices;
     if (zero_.empty()) {
@@ -77,6 +77,25 @@ class DiskRepair {
           for (int v : c_.face_vertices[f]) zero_[v] = 1 + nv + f;
       }
     }
+    if (path_pole_ != p || path_rank_ != zero_rank) {  // the same for every radius
+      path_pole_ = p, path_rank_ = zero_rank;
+      path_ = zero_path(p, zero_rank);
+    }
+    if (path_.empty()) return false;
+    std::vector<int> ring(nv, -1), order;
+    for (int x : path_) ring[x] = 0, order.push_back(x);
+    for (size_t h = 0; h < order.size(); ++h) {
+      const int x = order[h];
+      if (ring[x] >= r) continue;
+      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k)
+        if (ring[c_.star_nbr[k]] < 0) ring[c_.star_nbr[k]] = ring[x] + 1, order.push_back(c_.star_nbr[k]);
+    }
+    return grow(order) && in_[p] == kInner && in_[path_.back()] == kInner;
+  }
+
+  // The path from p to its zero_rank-th nearest simple zero (p first), or empty.
+  std::vector<int> zero_path(int p, int zero_rank) const {
+    const int nv = c_.n_vertices;
     const std::vector<int>& zero = zero_;
     // Nearest in the transverse measure: a path along the pole's leaf crosses no leaf, so the
     // zero it reaches first is the one on (or nearest to) that leaf.  A small cost per edge
@@ -102,20 +121,18 @@ class DiskRepair {
       for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k) {
         const int w = c_.star_nbr[k];
         const double dw = d + F_[c_.star_spoke[k]] + per_edge;
-        if (dw < dist[w]) dist[w] = dw, parent[w] = x, heap.push_back({dw, w}), std::push_heap(heap.begin(), heap.end(), std::greater<Item>());
+        if (dw < dist[w]) {
+          dist[w] = dw, parent[w] = x;
+          heap.push_back({dw, w});
+          std::push_heap(heap.begin(), heap.end(), std::greater<Item>());
+        }
       }
     }
-    if (z < 0) return false;
-    std::vector<int> ring(nv, -1), order;
-    for (int x = z; x != -1; x = parent[x]) ring[x] = 0, order.push_back(x);
-    std::reverse(order.begin(), order.end());  // p first
-    for (size_t h = 0; h < order.size(); ++h) {
-      const int x = order[h];
-      if (ring[x] >= r) continue;
-      for (int k = c_.star_begin[x]; k < c_.star_begin[x + 1]; ++k)
-        if (ring[c_.star_nbr[k]] < 0) ring[c_.star_nbr[k]] = ring[x] + 1, order.push_back(c_.star_nbr[k]);
-    }
-    return grow(order) && in_[p] == kInner && in_[z] == kInner;
+    std::vector<int> path;
+    if (z < 0) return path;
+    for (int x = z; x != -1; x = parent[x]) path.push_back(x);
+    std::reverse(path.begin(), path.end());
+    return path;
   }
 
   // The disk whose interior takes in, in this order and as far as it stays a disk, the vertices
@@ -278,6 +295,7 @@ class DiskRepair {
     if (valid && dE < 0.0 && poles() <= before && (!keeps_class_ || keeps_class_(F_))) {
       energy_change = dE;
       zero_.clear();
+      path_pole_ = -1;
       return true;
     }
     for (size_t i = 0; i < boundary_.size(); ++i)
@@ -294,6 +312,8 @@ class DiskRepair {
   std::vector<char> in_, face_in_;
   std::vector<double> u_;
   std::vector<int> sign_, run_, zero_;
+  int path_pole_ = -1, path_rank_ = -1;  // path_: from path_pole_ to its path_rank_-th zero
+  std::vector<int> path_;
   std::vector<int> touched_, inner_, boundary_, faces_;
 };
 
