@@ -434,10 +434,10 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   double previous_energy = dirichlet_energy(alpha, F);
   if (!capped) whitehead(std::max(opts.fast.warm_tolerance, opts.tolerance), cap - moves);
   const long long repair = opts.fast.repair_moves > 0 ? opts.fast.repair_moves : std::max(1000, c.n_vertices);
-  int round = 0, first_round = 0;
+  int round = 0;  // counted over every pass: max_rounds bounds them all
   ClassFloors floors;
   for (int pass = 0;; ++pass) {
-  for (; round < first_round + opts.fast.max_rounds && !capped && !converged; ++round) {
+  for (; round < opts.fast.max_rounds && !capped && !converged; ++round) {
     const FixedCombinatoricsStep st = solve(F);
     if (worst_step(c, alpha, F, tau, threshold) <= threshold) {
       converged = true;
@@ -482,7 +482,6 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   converged = stalled = false;
   plateau = 0;
   previous_energy = dirichlet_energy(alpha, F);
-  first_round = round;
   }
 
   // Safety net: a run that did not converge or left a pole is redone by the paper's method
@@ -491,11 +490,11 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   const double worst_fast = worst_step(c, alpha, F, tau, threshold);
   // A run stopped by the move cap is returned as it is.
   // Beyond fallback_max_vertices the paper's method does not finish in practical time
-  // (docs/benchmarks.md: it stalls with poles on 25k+ meshes), so an unconverged pole-free Fast
-  // result is returned as it is, flagged unconverged.
+  // (docs/benchmarks.md: it stalls with poles on 25k+ meshes), so the Fast result is returned as
+  // it is, flagged unconverged or with its poles (parameterize names them).
   const bool poles_left = !classify(c, F, tau).poles.empty();
   const bool affordable = c.n_vertices <= opts.fast.fallback_max_vertices;
-  if (opts.fast.fallback && !capped && (poles_left || (worst_fast > threshold && affordable))) {
+  if (opts.fast.fallback && !capped && affordable && (poles_left || worst_fast > threshold)) {
     DiffusionOptions paper = opts;
     paper.solver = DiffusionSolver::Whitehead;
     DiffusionResult p = detail::whitehead_stages(c, alpha, initial, weight_max, paper, 1, 3);

@@ -55,9 +55,11 @@ struct FastDiffusionOptions {
   int max_rounds = 200;           ///< solve + repair rounds before falling back to plain Whitehead moves
   int max_pin_rounds = 30;        ///< re-solves per round with the blocking vertices pinned
   FastFactorization factorization = FastFactorization::Auto;
-  bool fallback = true;           ///< redo with the Whitehead solver if Fast ends with a pole, or
-                                  ///< unconverged on a mesh of at most fallback_max_vertices
-  int fallback_max_vertices = 20000;  ///< larger: an unconverged, pole-free Fast result is returned
+  bool fallback = true;           ///< redo with the Whitehead solver if Fast ends with a pole or
+                                  ///< unconverged, on a mesh of at most fallback_max_vertices
+  int fallback_max_vertices = 20000;  ///< larger: the Fast result is returned as it is (unconverged,
+                                      ///< or with the poles the repair left; the paper's method
+                                      ///< does not finish there either: wheel_28k)
   bool move_zero_spoke_vertices = true;  ///< regular vertices with zero spokes move in the solves
                                          ///< (false: they stay fixed, as before; for comparison)
   bool absorb_stuck_poles = true;  ///< DiffusionOptions::absorb_stuck_poles for Fast's Whitehead moves
