@@ -103,8 +103,8 @@ TEST(AutoLoops, PantsProcedural) {
 }
 
 // Every closed genus >= 1 shared mesh: the systems exist and are admissible; the diffusion runs
-// on the meshes up to 10k vertices (the larger ones belong to the benchmark; 3holes_15k's handles
-// are diffused in test_pole_repair).  wheel_28k (genus 11, slivers down to 0.07 degrees, a coarse
+// here on the meshes up to 10k vertices, on the larger ones in LargeSharedMeshesDiffuse
+// (3holes_15k's handles in test_pole_repair).  wheel_28k (genus 11, slivers down to 0.07 degrees, a coarse
 // hub whose shortest handles crowd) gets its tunnels from spaced handles.
 TEST(AutoLoops, SharedMeshes) {
   struct Case {
@@ -129,6 +129,29 @@ TEST(AutoLoops, SharedMeshes) {
     const auto m = load_mesh(*path);
     if (k.handles) check_system(m, AutoLoopMode::Handles, k.diffuse, std::string(k.file) + " handles");
     if (k.tunnels) check_system(m, AutoLoopMode::Tunnels, k.diffuse, std::string(k.file) + " tunnels");
+  }
+  if (found == 0) GTEST_SKIP() << "shared meshes not present";
+}
+
+// The diffusion from the automatic loops on the shared meshes of 20k to 55k vertices where it
+// finishes: pole-free, zeros of index 4 - 4g, every mode (about 50 s in all at tolerance 1e-5).
+// seahorse_50k and wheel_28k are not here: their slivers (down to 0.0013 and 0.065 degrees) leave
+// poles that neither the rounds nor the pole repair remove (docs/algorithm-notes.md Sec. 3).
+TEST(AutoLoops, LargeSharedMeshesDiffuse) {
+  struct Case {
+    const char* file;
+    bool pants;
+  };
+  const Case cases[] = {{"fertility_23k.off", true}, {"botijo_41k.off", true}, {"kitten_53k.obj", false}};
+  int found = 0;
+  for (const auto& k : cases) {
+    const auto path = test::shared_mesh(k.file);
+    if (!path) continue;
+    ++found;
+    const auto m = load_mesh(*path);
+    check_system(m, AutoLoopMode::Handles, true, std::string(k.file) + " handles");
+    check_system(m, AutoLoopMode::Tunnels, true, std::string(k.file) + " tunnels");
+    if (k.pants) check_system(m, AutoLoopMode::Pants, true, std::string(k.file) + " pants");
   }
   if (found == 0) GTEST_SKIP() << "shared meshes not present";
 }
