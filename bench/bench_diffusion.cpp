@@ -6,7 +6,8 @@
 //                           [--sweep MOVES] [--only whitehead|fast] [--cholmod] MESH...
 //   bench_diffusion series [--tol T] [--whitehead-up-to NV] [--uv] MESH_OR_GENERATOR...
 //   (compare and series also take --fixed-zero-spokes: the first Fast rule, --no-absorb: Fast
-//   without absorbing stuck poles, and --no-pole-repair: Fast without pole_repair.h, all for
+//   without absorbing stuck poles, --no-pole-repair: Fast without pole_repair.h, and --no-local:
+//   every Fast round solving the whole mesh, all for
 //   comparison; every mode takes --triangulation clamp|intrinsic|auto, default clamp: the input
 //   triangulation, and --loops handles|tunnels|pants: that automatic system instead of the
 //   shuffled configurations)
@@ -267,6 +268,7 @@ struct FastKnobs {
   bool fixed_zero_spokes = false;  // --fixed-zero-spokes: the first Fast rule (comparison)
   bool no_absorb = false;          // --no-absorb: Fast without absorbing stuck poles (comparison)
   bool no_pole_repair = false;     // --no-pole-repair: Fast without pole_repair.h (comparison)
+  bool no_local = false;           // --no-local: every Fast round solves the whole mesh (comparison)
   bool uv = false;                 // --uv (series): also time the natural coordinates
 };
 
@@ -283,6 +285,7 @@ FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap,
   o.diffusion.fast.move_zero_spoke_vertices = !k.fixed_zero_spokes;
   o.diffusion.fast.absorb_stuck_poles = !k.no_absorb;
   if (k.no_pole_repair) o.diffusion.fast.pole_repair_passes = 0;
+  if (k.no_local) o.diffusion.fast.local_rounds = 0;
   o.triangulation = g_triangulation;
   return o;
 }
@@ -374,7 +377,7 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--cap MOVES] "
-                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -396,6 +399,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--fixed-zero-spokes")) k.fixed_zero_spokes = true;
     else if (!std::strcmp(argv[i], "--no-absorb")) k.no_absorb = true;
     else if (!std::strcmp(argv[i], "--no-pole-repair")) k.no_pole_repair = true;
+    else if (!std::strcmp(argv[i], "--no-local")) k.no_local = true;
     else if (!std::strcmp(argv[i], "--loops") && i + 1 < argc) g_loops = argv[++i];
     else if (!std::strcmp(argv[i], "--uv")) k.uv = true;
     else if (!std::strcmp(argv[i], "--triangulation") && i + 1 < argc) {

@@ -83,14 +83,47 @@ class Stepper {
 
   int solves() const { return solves_; }
 
+  /// As step(), but only the vertices in `patch` may move.  The system is assembled and
+  /// factorized over their free vertices alone, and only the faces and vertices they touch are
+  /// checked, so the cost follows the patch, not the mesh.
+  FixedCombinatoricsStep step_patch(std::vector<double>& F, const std::vector<int>& patch, int max_pin_rounds) {
+    in_patch_.assign(n_, 0);
+    for (int v : patch) in_patch_[v] = 1;
+    patch_ = &patch;
+    const FixedCombinatoricsStep s = step(F, max_pin_rounds);
+    patch_ = nullptr;
+    return s;
+  }
+
   FixedCombinatoricsStep step(std::vector<double>& F, int max_pin_rounds) {
     FixedCombinatoricsStep s;
     s.energy_before = s.energy_after = dirichlet_energy(alpha_, F);
     s.free_vertices = mark_free(F);
+    // Where the step can change an index: a vertex's depends on its spokes and rims (its own and
+    // its neighbours' values), a face's on its corners'.
+    checked_vertices_.clear();
+    checked_faces_.clear();
+    if (patch_) {
+      std::vector<char> seen_v(n_, 0), seen_f(c_.n_faces, 0);
+      for (int v : *patch_) {
+        if (!free_[v]) continue;
+        if (!seen_v[v]) seen_v[v] = 1, checked_vertices_.push_back(v);
+        for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) {
+          const int w = c_.star_nbr[k], f = c_.star_face[k];
+          if (!seen_v[w]) seen_v[w] = 1, checked_vertices_.push_back(w);
+          if (!seen_f[f]) seen_f[f] = 1, checked_faces_.push_back(f);
+        }
+      }
+    } else {
+      checked_vertices_.resize(n_);
+      for (int v = 0; v < n_; ++v) checked_vertices_[v] = v;
+      checked_faces_.resize(c_.n_faces);
+      for (int f = 0; f < c_.n_faces; ++f) checked_faces_[f] = f;
+    }
     vindex_.resize(n_);
     findex_.resize(c_.n_faces);
-    for (int v = 0; v < n_; ++v) vindex_[v] = vertex_index(c_, F, v, tau_);
-    for (int f = 0; f < c_.n_faces; ++f) findex_[f] = face_index(c_, F, f, tau_);
+    for (int v : checked_vertices_) vindex_[v] = vertex_index(c_, F, v, tau_);
+    for (int f : checked_faces_) findex_[f] = face_index(c_, F, f, tau_);
     std::vector<int> blocking;
     std::vector<double> G(F.size());
     auto pin = [&](const std::vector<int>& vs) {
@@ -103,7 +136,7 @@ class Stepper {
     };
     for (int round = 0; round <= max_pin_rounds; ++round) {
       if (s.free_vertices - s.pinned == 0) return s;
-      if (!solve(F)) return s;
+      if (!(patch_ ? solve_patch(F) : solve(F))) return s;
       ++s.solves;
       // Pinning the blocking vertices and keeping the others' solved values (no new solve) is
       // tried first: usually still a descent, and far cheaper than a factorization.  If it is
@@ -141,6 +174,7 @@ class Stepper {
       const int b = c_.star_begin[v], n = c_.valence(v);
       for (int k = 0; k < n; ++k) sign_[b + k] = 0;
       free_[v] = 0;
+      if (patch_ && !in_patch_[v]) continue;
       tight.assign(n, 0);
       zero.assign(n, 0);
       int nz = 0;
@@ -271,6 +305,60 @@ class Stepper {
     return true;
   }
 
+  // solve() on the free vertices of the patch alone: a system of their size, ordered and
+  // factorized anew (the patch changes from round to round).  A vertex that does not move has
+  // no signs, so its terms vanish.
+  bool solve_patch(const std::vector<double>& F) {
+    patch_id_.assign(n_, -1);
+    int m = 0;
+    for (int v : *patch_)
+      if (free_[v] && patch_id_[v] < 0) patch_id_[v] = m++;
+    edge_seen_.assign(c_.n_edges, 0);
+    std::vector<Eigen::Triplet<double>> trip;
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(m);
+    for (int v : *patch_) {
+      if (patch_id_[v] < 0) continue;
+      for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) {
+        const int e = c_.star_spoke[k];
+        if (edge_seen_[e]) continue;
+        edge_seen_[e] = 1;
+        const int i = c_.edge_vertices[e][0], j = c_.edge_vertices[e][1];
+        const int pi = patch_id_[i], pj = patch_id_[j];
+        const double a = sign_[epos_[e][0]], b = sign_[epos_[e][1]], w = alpha_[e];
+        if (a == 0.0 && b == 0.0) continue;
+        if (i == j) {
+          trip.emplace_back(pi, pi, w * (a + b) * (a + b));
+          g[pi] += w * F[e] * (a + b);
+          continue;
+        }
+        if (pi >= 0) trip.emplace_back(pi, pi, w * a * a), g[pi] += w * F[e] * a;
+        if (pj >= 0) trip.emplace_back(pj, pj, w * b * b), g[pj] += w * F[e] * b;
+        if (pi >= 0 && pj >= 0) trip.emplace_back(std::max(pi, pj), std::min(pi, pj), w * a * b);
+      }
+    }
+    SpMat H(m, m);
+    H.setFromTriplets(trip.begin(), trip.end());
+    // The same relative diagonal shift and refinement as solve().
+    SpMat shifted = H;
+    for (int k = 0; k < shifted.outerSize(); ++k)
+      for (SpMat::InnerIterator it(shifted, k); it; ++it)
+        if (it.row() == it.col()) it.valueRef() *= 1.0 + 1e-12;
+    ++solves_;
+    Ldlt ldlt(shifted);
+    if (ldlt.info() != Eigen::Success) return false;
+    Eigen::VectorXd x = ldlt.solve(-g);
+    for (int it = 0; it < 3; ++it) {
+      const Eigen::VectorXd r = -g - H.selfadjointView<Eigen::Lower>() * x;
+      x += ldlt.solve(r);
+    }
+    if (!x.allFinite()) return false;
+    x_ = Eigen::VectorXd::Zero(n_);
+    for (int v : *patch_)
+      if (patch_id_[v] >= 0) x_[v] = x[patch_id_[v]];
+    update_dF();
+    return true;
+  }
+
   // dF = sum_v x_v d_v for the solved x and the current signs (a pinned vertex has none).
   void update_dF() {
     for (int e = 0; e < c_.n_edges; ++e) {
@@ -284,10 +372,10 @@ class Stepper {
   // Otherwise the vertices that would change it are returned: a face's corners, a vertex with
   // its neighbours (its spokes depend on theirs).
   void find_blocking(const std::vector<double>& G, std::vector<int>& out) const {
-    for (int f = 0; f < c_.n_faces; ++f)
+    for (int f : checked_faces_)
       if (!face_valid(c_, G, f, tau_) || face_index(c_, G, f, tau_) != findex_[f])
         for (int v : c_.face_vertices[f]) out.push_back(v);
-    for (int v = 0; v < n_; ++v)
+    for (int v : checked_vertices_)
       if (vertex_index(c_, G, v, tau_) != vindex_[v]) {
         out.push_back(v);
         for (int k = c_.star_begin[v]; k < c_.star_begin[v + 1]; ++k) out.push_back(c_.star_nbr[k]);
@@ -305,10 +393,11 @@ class Stepper {
 #ifdef HQD_HAVE_METIS
   // Nested dissection suits mesh Laplacians: on gen:2:70 (30k vertices) the factorizations
   // took 5.1 s against 11.7 s with AMD, same solves (docs/benchmarks.md).
-  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::MetisOrdering<int>> ldlt_;
+  using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::MetisOrdering<int>>;
 #else
-  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
+  using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>>;
 #endif
+  Ldlt ldlt_;
   bool cholmod_ = false;
 #ifdef HQD_HAVE_CHOLMOD
   Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> llt_;
@@ -318,6 +407,10 @@ class Stepper {
   std::vector<double> dF_;
   Eigen::VectorXd x_;
   std::vector<int> vindex_, findex_;
+  std::vector<int> checked_vertices_, checked_faces_;  // where a step can change an index
+  const std::vector<int>* patch_ = nullptr;          // step_patch: the vertices that may move
+  std::vector<char> in_patch_, edge_seen_;
+  std::vector<int> patch_id_;
   int solves_ = 0;
 };
 
@@ -336,12 +429,36 @@ double worst_step(const Connectivity& c, const std::vector<double>& alpha, const
   return worst;
 }
 
+// The vertices that still move (a descent step above the threshold) and `rings` rings of
+// neighbours around them: the patch of the next local round.
+std::vector<int> moving_patch(const Connectivity& c, const std::vector<double>& alpha, const std::vector<double>& F,
+                              double tau, double threshold, int rings) {
+  std::vector<int> patch;
+  std::vector<char> in(c.n_vertices, 0);
+  for (int v = 0; v < c.n_vertices; ++v) {
+    const WhiteheadMove m = optimal_move(c, alpha, F, v, tau);
+    if (m.descent && m.gradient / m.weight_sum > threshold) in[v] = 1, patch.push_back(v);
+  }
+  size_t begin = 0;
+  for (int ring = 0; ring < rings && begin < patch.size(); ++ring) {
+    const size_t end = patch.size();
+    for (size_t i = begin; i < end; ++i)
+      for (int k = c.star_begin[patch[i]]; k < c.star_begin[patch[i] + 1]; ++k) {
+        const int w = c.star_nbr[k];
+        if (!in[w]) in[w] = 1, patch.push_back(w);
+      }
+    begin = end;
+  }
+  return patch;
+}
+
 }  // namespace
 
 FixedCombinatoricsStep fixed_combinatorics_step(const Connectivity& c, const std::vector<double>& alpha,
-                                                std::vector<double>& F, double tau, int max_pin_rounds) {
+                                                std::vector<double>& F, double tau, int max_pin_rounds,
+                                                const std::vector<int>* patch) {
   Stepper s(c, alpha, tau, FastFactorization::Auto, true);
-  return s.step(F, max_pin_rounds);
+  return patch ? s.step_patch(F, *patch, max_pin_rounds) : s.step(F, max_pin_rounds);
 }
 
 DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F0,
@@ -366,9 +483,10 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     p.fraction = fraction;
     if (!opts.progress(p)) throw Cancelled(std::string("cancelled during ") + stage);
   };
-  auto solve = [&](std::vector<double>& X) {
+  auto solve = [&](std::vector<double>& X, const std::vector<int>* patch = nullptr) {
     const auto ts = Clock::now();
-    const FixedCombinatoricsStep s = stepper.step(X, opts.fast.max_pin_rounds);
+    const FixedCombinatoricsStep s =
+        patch ? stepper.step_patch(X, *patch, opts.fast.max_pin_rounds) : stepper.step(X, opts.fast.max_pin_rounds);
     solve_seconds += std::chrono::duration<double>(Clock::now() - ts).count();
     return s;
   };
@@ -437,14 +555,23 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   int round = 0;  // counted over every pass: max_rounds bounds them all
   ClassFloors floors;
   for (int pass = 0;; ++pass) {
+  // Up to `local_rounds` rounds between two whole-mesh solves solve only the patch where the
+  // repair moves left vertices moving (moving_patch): the rest of the mesh is balanced already.
+  std::vector<int> patch;
+  int local_streak = 0;
   for (; round < opts.fast.max_rounds && !capped && !converged; ++round) {
-    const FixedCombinatoricsStep st = solve(F);
+    const bool local = local_streak < opts.fast.local_rounds && !patch.empty();
+    local_streak = local ? local_streak + 1 : 0;
+    r.local_rounds += local;
+    const FixedCombinatoricsStep st = solve(F, local ? &patch : nullptr);
     if (worst_step(c, alpha, F, tau, threshold) <= threshold) {
       converged = true;
       break;
     }
     const DiffusionResult w = whitehead(opts.tolerance, repair);
     converged = w.converged;
+    if (opts.fast.local_rounds > 0 && !converged)
+      patch = moving_patch(c, alpha, F, tau, threshold, opts.fast.local_rings);
     report("stage3", moves, w.energy, static_cast<double>(round + 1) / opts.fast.max_rounds);
     // Stalled: the solve changed nothing and every move left is deferred (it would create a
     // pole); further rounds would repeat this one (seen on gen:3:59: 200 identical rounds of 31
@@ -453,7 +580,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     // (there, a zero pair's last move stays deferred while the rounds shave rounding).
     plateau = (previous_energy - w.energy <= 1e-11 * w.energy) ? plateau + 1 : 0;
     previous_energy = w.energy;
-    if (!converged && (plateau >= 3 || (w.moves == 0 && !(st.taken && st.energy_after < st.energy_before * (1.0 - 1e-12))))) {
+    if (!converged && !local && (plateau >= 3 || (w.moves == 0 && !(st.taken && st.energy_after < st.energy_before * (1.0 - 1e-12))))) {
       stalled = true;
       ++round;
       break;
@@ -481,6 +608,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   r.pole_repairs += pr.repaired;
   converged = stalled = false;
   plateau = 0;
+  patch.clear();
   previous_energy = dirichlet_energy(alpha, F);
   }
 
@@ -504,6 +632,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     p.solve_seconds = solve_seconds;
     p.fell_back = true;
     p.pole_repairs = r.pole_repairs;
+    p.local_rounds = r.local_rounds;
     return p;
   }
   report("stage3", moves, dirichlet_energy(alpha, F), 1.0);

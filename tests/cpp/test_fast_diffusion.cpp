@@ -145,6 +145,84 @@ TEST(FastDiffusion, FixedCombinatoricsStepKeepsIndicesAndBalancesFreeVertices) {
   EXPECT_GE(balanced, 0.9 * s.free_vertices);
 }
 
+// The patch solve of the local rounds: with every vertex in the patch it is the whole-mesh
+// solve (a separately assembled system, the same step to rounding); with part of the mesh,
+// nothing outside the patch moves, and the step keeps every index and lowers the energy.
+TEST(FastDiffusion, PatchStepIsTheWholeStepRestricted) {
+  const auto L = test::load_tri_mesh(generate_surface({2, 8}));
+  const Connectivity c0 = build_connectivity(L.mesh);
+  const auto loops = test::loop_configurations(L.mesh, c0, 2, 1, 1).at(0);
+  const auto r = foliate(L.mesh, L.report, loops, options(DiffusionSolver::Whitehead, 1e-3));
+  const Connectivity& c = r.intrinsic ? r.working.conn : r.conn;
+  const std::vector<double> F0 = r.intrinsic ? r.working_values : r.diffusion.values;
+  const double tau = r.tau, wmax = weight_max(loops);
+
+  std::vector<double> whole = F0, all = F0;
+  std::vector<int> every(c.n_vertices);
+  for (int v = 0; v < c.n_vertices; ++v) every[v] = v;
+  const FixedCombinatoricsStep a = fixed_combinatorics_step(c, r.alpha, whole, tau, 30);
+  const FixedCombinatoricsStep b = fixed_combinatorics_step(c, r.alpha, all, tau, 30, &every);
+  ASSERT_TRUE(a.taken);
+  ASSERT_TRUE(b.taken);
+  EXPECT_EQ(a.free_vertices, b.free_vertices);
+  EXPECT_EQ(a.pinned, b.pinned);
+  EXPECT_EQ(a.solves, b.solves);
+  double diff = 0.0, moved = 0.0;
+  for (size_t e = 0; e < F0.size(); ++e) {
+    diff = std::max(diff, std::abs(whole[e] - all[e]) / wmax);
+    moved = std::max(moved, std::abs(whole[e] - F0[e]) / wmax);
+  }
+  EXPECT_GT(moved, 1e-4) << "the step must move something for the comparison to mean anything";
+  EXPECT_LT(diff, 1e-10);
+
+  // Half the mesh: the vertices with the lower half of the ids.
+  std::vector<int> half;
+  std::vector<char> in(c.n_vertices, 0);
+  for (int v = 0; v < c.n_vertices / 2; ++v) half.push_back(v), in[v] = 1;
+  std::vector<double> F = F0;
+  std::vector<int> vi(c.n_vertices), fi(c.n_faces);
+  for (int v = 0; v < c.n_vertices; ++v) vi[v] = vertex_index(c, F, v, tau);
+  for (int f = 0; f < c.n_faces; ++f) fi[f] = face_index(c, F, f, tau);
+  const FixedCombinatoricsStep h = fixed_combinatorics_step(c, r.alpha, F, tau, 30, &half);
+  ASSERT_TRUE(h.taken);
+  EXPECT_GT(h.free_vertices, 0);
+  EXPECT_LT(h.free_vertices, a.free_vertices);
+  EXPECT_LT(h.energy_after, h.energy_before);
+  for (int e = 0; e < c.n_edges; ++e)
+    if (!in[c.edge_vertices[e][0]] && !in[c.edge_vertices[e][1]]) EXPECT_EQ(F[e], F0[e]) << "edge " << e;
+  for (int f = 0; f < c.n_faces; ++f) {
+    EXPECT_TRUE(face_valid(c, F, f, tau)) << "face " << f;
+    EXPECT_EQ(face_index(c, F, f, tau), fi[f]) << "face " << f;
+  }
+  for (int v = 0; v < c.n_vertices; ++v) EXPECT_EQ(vertex_index(c, F, v, tau), vi[v]) << "vertex " << v;
+}
+
+// Local rounds (FastDiffusionOptions::local_rounds) change the route, not the result: the same
+// foliation as whole-mesh rounds, to a tight tolerance, on a mesh where they are taken.
+TEST(FastDiffusion, LocalRoundsReachTheSameFoliation) {
+  const auto L = test::load_tri_mesh(generate_surface({2, 30}));
+  const Connectivity c = build_connectivity(L.mesh);
+  const auto loops = test::loop_configurations(L.mesh, c, 2, 1, 1).at(0);
+  FoliateOptions with = options(DiffusionSolver::Fast, 1e-10), without = with;
+  without.diffusion.fast.local_rounds = 0;
+  const auto a = foliate(L.mesh, L.report, loops, with);
+  const auto b = foliate(L.mesh, L.report, loops, without);
+  ASSERT_TRUE(a.diffusion.converged);
+  ASSERT_TRUE(b.diffusion.converged);
+  EXPECT_GT(a.diffusion.local_rounds, 0) << "no local round was taken: the test needs a larger case";
+  EXPECT_EQ(b.diffusion.local_rounds, 0);
+  EXPECT_FALSE(a.diffusion.fell_back);
+  EXPECT_TRUE(diffused(a).poles.empty());
+  EXPECT_EQ(diffused(a).invalid_faces, 0);
+  const double wmax = weight_max(loops);
+  double diff = 0.0;
+  for (size_t e = 0; e < a.diffusion.values.size(); ++e)
+    diff = std::max(diff, std::abs(a.diffusion.values[e] - b.diffusion.values[e]) / wmax);
+  EXPECT_LT(diff, 1e-6);
+  EXPECT_NEAR(a.diffusion.energy, b.diffusion.energy, 1e-9 * b.diffusion.energy);
+  EXPECT_EQ(zeros_of(a), zeros_of(b));
+}
+
 // Regular vertices with zero spokes move in the solve.  On make_torus(20, 8) a function of the
 // ring alone, u = w (i + p_i) / nu with p_i random, gives F = |du| with every edge inside a ring
 // at 0: every vertex is regular with two zero spokes (the level set runs along its ring).  One
@@ -198,6 +276,9 @@ TEST(FastDiffusion, AbsorbingStuckPolesLetsAStalledRunFinish) {
   FoliateOptions off = options(DiffusionSolver::Fast, 1e-7);
   off.diffusion.fast.absorb_stuck_poles = false;
   off.diffusion.fast.fallback = false;
+  // With local rounds this case happens to finish without absorption too; the stall is the one
+  // seen with whole-mesh rounds.
+  off.diffusion.fast.local_rounds = 0;
   const auto stalled = foliate(L.mesh, L.report, configs[0], off);
   EXPECT_FALSE(stalled.diffusion.converged && diffused(stalled).poles.empty())
       << "the run no longer stalls without absorption: the test needs a new case";

@@ -54,6 +54,10 @@ struct FastDiffusionOptions {
   long long repair_moves = 0;     ///< Whitehead moves per repair round; 0: #V
   int max_rounds = 200;           ///< solve + repair rounds before falling back to plain Whitehead moves
   int max_pin_rounds = 30;        ///< re-solves per round with the blocking vertices pinned
+  int local_rounds = 3;           ///< rounds between two whole-mesh solves that solve only the vertices
+                                  ///< still moving and `local_rings` rings around them; 0: none
+                                  ///< (gen:2:129, 100k vertices: 51 s -> 23 s; docs/benchmarks.md)
+  int local_rings = 8;
   FastFactorization factorization = FastFactorization::Auto;
   bool fallback = true;           ///< redo with the Whitehead solver if Fast ends with a pole or
                                   ///< unconverged, on a mesh of at most fallback_max_vertices
@@ -127,6 +131,7 @@ struct DiffusionResult {
   double solve_seconds = 0.0;       ///< assembling, factorizing and solving
   bool fell_back = false;           ///< Fast ended unconverged or with a pole and was redone by Whitehead
   int pole_repairs = 0;             ///< disks replaced by pole_repair.h
+  int local_rounds = 0;             ///< rounds that solved a patch only (FastDiffusionOptions::local_rounds)
 };
 
 /// \pre F0 valid on every face, alpha > 0, weight_max > 0.

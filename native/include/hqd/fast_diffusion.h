@@ -38,7 +38,11 @@
 //      a solve and at most `fast.repair_moves` guarded Whitehead moves at the final tolerance
 //      (they move the zeros and the pinned vertices, where the combinatorics must change),
 //      until the stopping rule of diffusion.h holds right after a solve or after the moves.
-//      After `fast.max_rounds` rounds, plain Whitehead stage 3 finishes.
+//      After `fast.max_rounds` rounds, plain Whitehead stage 3 finishes.  Between two solves of
+//      the whole mesh, up to `fast.local_rounds` rounds solve only a patch: the vertices the
+//      moves left moving and `fast.local_rings` rings around them.  The rounds are set by how
+//      far the zeros walk (about a ring each), and most of the mesh is balanced already, so a
+//      patch of a few thousand vertices replaces a factorization of the whole mesh.
 //   4. poles left (at the tips of dead-end strips of the foliation graph, where no move removes
 //      them): each is collapsed into a zero by a regular disk (pole_repair.h), checked against
 //      the loops' class floors, and step 3 runs again; at most `fast.pole_repair_passes` times.
@@ -61,6 +65,8 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
                              double weight_max, const DiffusionOptions& opts);
 
 /// One solve (see above) on F in place, with at most max_pin_rounds re-solves after pinning.
+/// With `patch`, only its vertices may move, and the system is assembled over them alone (the
+/// local rounds of fast_diffuse).
 /// \pre F valid on every face, alpha > 0, tau as in diffusion.h (tight_tolerance * weight_max).
 struct FixedCombinatoricsStep {
   int free_vertices = 0;    ///< vertices that moved (two tight corners, no zero spoke, not pinned)
@@ -70,7 +76,8 @@ struct FixedCombinatoricsStep {
   double energy_before = 0.0, energy_after = 0.0;
 };
 FixedCombinatoricsStep fixed_combinatorics_step(const Connectivity& c, const std::vector<double>& alpha,
-                                                std::vector<double>& F, double tau, int max_pin_rounds);
+                                                std::vector<double>& F, double tau, int max_pin_rounds,
+                                                const std::vector<int>* patch = nullptr);
 
 namespace detail {
 /// Whitehead stages first..last (1..3) of the three-step diffusion on F (diffusion.cpp), with
