@@ -557,10 +557,12 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   for (int pass = 0;; ++pass) {
   // Up to `local_rounds` rounds between two whole-mesh solves solve only the patch where the
   // repair moves left vertices moving (moving_patch): the rest of the mesh is balanced already.
+  // A patch of half the mesh or more is solved as the whole mesh (its ordering is cached).
   std::vector<int> patch;
   int local_streak = 0;
   for (; round < opts.fast.max_rounds && !capped && !converged; ++round) {
-    const bool local = local_streak < opts.fast.local_rounds && !patch.empty();
+    const bool local = local_streak < opts.fast.local_rounds && !patch.empty() &&
+                       2 * static_cast<long long>(patch.size()) < c.n_vertices;
     local_streak = local ? local_streak + 1 : 0;
     r.local_rounds += local;
     const FixedCombinatoricsStep st = solve(F, local ? &patch : nullptr);
