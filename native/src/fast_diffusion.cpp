@@ -27,8 +27,9 @@ using Clock = std::chrono::steady_clock;
 using SpMat = Eigen::SparseMatrix<double>;
 
 // The signed Laplacian of the solve (fast_diffusion.h) on a fixed sparsity pattern: every vertex
-// and every edge has its slot, so the symbolic factorization (AMD ordering) is done once and
-// only the values change between solves.  A vertex that does not move gets the identity row.
+// and every edge has its slot, so the whole-mesh symbolic factorization (ordering) is done once
+// and only the values change between solves.  A vertex that does not move gets the identity row.
+// Patch solves (step_patch) assemble, order and factorize their own smaller system each time.
 class Stepper {
  public:
   Stepper(const Connectivity& c, const std::vector<double>& alpha, double tau, FastFactorization factorization,
@@ -84,15 +85,20 @@ class Stepper {
   int solves() const { return solves_; }
 
   /// As step(), but only the vertices in `patch` may move.  The system is assembled and
-  /// factorized over their free vertices alone, and only the faces and vertices they touch are
-  /// checked, so the cost follows the patch, not the mesh.
+  /// factorized over their free vertices alone (always SimplicialLDLT, whatever `factorization`
+  /// says), and only the faces and vertices they touch are checked for index changes, so the
+  /// factorization's cost follows the patch; the bookkeeping (free marks, dF, the energy) stays
+  /// O(#E) per pass.  Unlike step(), faces away from the patch are not checked for validity:
+  /// F must be valid on entry (the precondition of both).
   FixedCombinatoricsStep step_patch(std::vector<double>& F, const std::vector<int>& patch, int max_pin_rounds) {
     in_patch_.assign(n_, 0);
     for (int v : patch) in_patch_[v] = 1;
+    struct Reset {
+      const std::vector<int>*& p;
+      ~Reset() { p = nullptr; }
+    } reset{patch_};
     patch_ = &patch;
-    const FixedCombinatoricsStep s = step(F, max_pin_rounds);
-    patch_ = nullptr;
-    return s;
+    return step(F, max_pin_rounds);
   }
 
   FixedCombinatoricsStep step(std::vector<double>& F, int max_pin_rounds) {
@@ -338,7 +344,7 @@ class Stepper {
     }
     SpMat H(m, m);
     H.setFromTriplets(trip.begin(), trip.end());
-    // The same relative diagonal shift and refinement as solve().
+    // The relative diagonal shift and refinement of solve() with LDLT.
     SpMat shifted = H;
     for (int k = 0; k < shifted.outerSize(); ++k)
       for (SpMat::InnerIterator it(shifted, k); it; ++it)
@@ -429,15 +435,16 @@ double worst_step(const Connectivity& c, const std::vector<double>& alpha, const
   return worst;
 }
 
-// The vertices that still move (a descent step above the threshold) and `rings` rings of
-// neighbours around them: the patch of the next local round.
+// The vertices that still move (a descent step above the threshold, or any descent at a pole,
+// as in worst_step) and `rings` rings of neighbours around them: the patch of a local round.
 std::vector<int> moving_patch(const Connectivity& c, const std::vector<double>& alpha, const std::vector<double>& F,
                               double tau, double threshold, int rings) {
   std::vector<int> patch;
   std::vector<char> in(c.n_vertices, 0);
   for (int v = 0; v < c.n_vertices; ++v) {
     const WhiteheadMove m = optimal_move(c, alpha, F, v, tau);
-    if (m.descent && m.gradient / m.weight_sum > threshold) in[v] = 1, patch.push_back(v);
+    if (m.descent && (m.gradient / m.weight_sum > threshold || vertex_index(c, F, v, tau) > 0))
+      in[v] = 1, patch.push_back(v);
   }
   size_t begin = 0;
   for (int ring = 0; ring < rings && begin < patch.size(); ++ring) {
@@ -572,7 +579,9 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     }
     const DiffusionResult w = whitehead(opts.tolerance, repair);
     converged = w.converged;
-    if (opts.fast.local_rounds > 0 && !converged)
+    // The next round's patch, if the next round is local.
+    patch.clear();
+    if (local_streak < opts.fast.local_rounds && !converged)
       patch = moving_patch(c, alpha, F, tau, threshold, opts.fast.local_rings);
     report("stage3", moves, w.energy, static_cast<double>(round + 1) / opts.fast.max_rounds);
     // Stalled: the solve changed nothing and every move left is deferred (it would create a
@@ -580,8 +589,11 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     // blocked solves each, after an ulp of energy kept every step from being taken).
     // Or on a plateau: three rounds in a row that lowered the energy by less than 1e-11 of it
     // (there, a zero pair's last move stays deferred while the rounds shave rounding).
-    plateau = (previous_energy - w.energy <= 1e-11 * w.energy) ? plateau + 1 : 0;
-    previous_energy = w.energy;
+    // Counted on whole-mesh rounds only: a local round cannot move what lies outside its patch.
+    if (!local) {
+      plateau = (previous_energy - w.energy <= 1e-11 * w.energy) ? plateau + 1 : 0;
+      previous_energy = w.energy;
+    }
     if (!converged && !local && (plateau >= 3 || (w.moves == 0 && !(st.taken && st.energy_after < st.energy_before * (1.0 - 1e-12))))) {
       stalled = true;
       ++round;
@@ -610,7 +622,6 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   r.pole_repairs += pr.repaired;
   converged = stalled = false;
   plateau = 0;
-  patch.clear();
   previous_energy = dirichlet_energy(alpha, F);
   }
 

@@ -198,7 +198,8 @@ TEST(FastDiffusion, PatchStepIsTheWholeStepRestricted) {
 }
 
 // Local rounds (FastDiffusionOptions::local_rounds) change the route, not the result: the same
-// foliation as whole-mesh rounds, to a tight tolerance, on a mesh where they are taken.
+// foliation as whole-mesh rounds (edge values within 1e-6, energy within 1e-9, the same zeros)
+// at tolerance 1e-10, on a mesh where they are taken, with not many more solves.
 TEST(FastDiffusion, LocalRoundsReachTheSameFoliation) {
   const auto L = test::load_tri_mesh(generate_surface({2, 30}));
   const Connectivity c = build_connectivity(L.mesh);
@@ -211,6 +212,10 @@ TEST(FastDiffusion, LocalRoundsReachTheSameFoliation) {
   ASSERT_TRUE(b.diffusion.converged);
   EXPECT_GT(a.diffusion.local_rounds, 0) << "no local round was taken: the test needs a larger case";
   EXPECT_EQ(b.diffusion.local_rounds, 0);
+  // A wrong patch solve would still end right (its steps are refused as no descent, and the
+  // whole-mesh rounds finish the work), only slower: it must not cost many more solves.
+  EXPECT_LE(a.diffusion.solves, 1.5 * b.diffusion.solves) << a.diffusion.solves << " against " << b.diffusion.solves;
+  EXPECT_LE(a.diffusion.rounds, 1.5 * b.diffusion.rounds) << a.diffusion.rounds << " against " << b.diffusion.rounds;
   EXPECT_FALSE(a.diffusion.fell_back);
   EXPECT_TRUE(diffused(a).poles.empty());
   EXPECT_EQ(diffused(a).invalid_faces, 0);

@@ -55,9 +55,11 @@ struct FastDiffusionOptions {
   int max_rounds = 200;           ///< solve + repair rounds before falling back to plain Whitehead moves
   int max_pin_rounds = 30;        ///< re-solves per round with the blocking vertices pinned
   int local_rounds = 3;           ///< rounds between two whole-mesh solves that solve only the vertices
-                                  ///< still moving and `local_rings` rings around them; 0: none
+                                  ///< still moving and `local_rings` rings around them (a patch of
+                                  ///< half the mesh or more is solved whole); 0: none.  They count
+                                  ///< in max_rounds, and always use SimplicialLDLT
                                   ///< (gen:2:129, 100k vertices: 51 s -> 23 s; docs/benchmarks.md)
-  int local_rings = 8;
+  int local_rings = 8;            ///< rings of neighbours added around the moving vertices
   FastFactorization factorization = FastFactorization::Auto;
   bool fallback = true;           ///< redo with the Whitehead solver if Fast ends with a pole or
                                   ///< unconverged, on a mesh of at most fallback_max_vertices
