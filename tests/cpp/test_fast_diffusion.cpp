@@ -37,6 +37,14 @@ std::vector<std::pair<bool, int>> zeros_of(const FoliateResult& r) {
   return z;
 }
 
+// The largest edge-value difference between two runs, relative to the largest weight.
+double edge_difference(const FoliateResult& a, const FoliateResult& b, double wmax) {
+  double diff = 0.0;
+  for (size_t e = 0; e < a.diffusion.values.size(); ++e)
+    diff = std::max(diff, std::abs(a.diffusion.values[e] - b.diffusion.values[e]) / wmax);
+  return diff;
+}
+
 // Fast and Whitehead, both to a tight tolerance, give the same foliation.
 void expect_same_foliation(const LoadedMesh& L, const std::vector<Loop>& loops, const std::string& what) {
   SCOPED_TRACE(what);
@@ -48,11 +56,7 @@ void expect_same_foliation(const LoadedMesh& L, const std::vector<Loop>& loops, 
   EXPECT_FALSE(f.diffusion.fell_back);
   EXPECT_TRUE(diffused(f).poles.empty());
   EXPECT_EQ(diffused(f).invalid_faces, 0);
-  const double wmax = weight_max(loops);
-  double diff = 0.0;
-  for (size_t e = 0; e < w.diffusion.values.size(); ++e)
-    diff = std::max(diff, std::abs(w.diffusion.values[e] - f.diffusion.values[e]) / wmax);
-  EXPECT_LT(diff, 1e-6);
+  EXPECT_LT(edge_difference(w, f, weight_max(loops)), 1e-6);
   EXPECT_NEAR(f.diffusion.energy, w.diffusion.energy, 1e-8 * w.diffusion.energy);
   EXPECT_EQ(zeros_of(f), zeros_of(w));
   // The zeros add up to 4 - 4g (no pole compensates).
@@ -219,11 +223,7 @@ TEST(FastDiffusion, LocalRoundsReachTheSameFoliation) {
   EXPECT_FALSE(a.diffusion.fell_back);
   EXPECT_TRUE(diffused(a).poles.empty());
   EXPECT_EQ(diffused(a).invalid_faces, 0);
-  const double wmax = weight_max(loops);
-  double diff = 0.0;
-  for (size_t e = 0; e < a.diffusion.values.size(); ++e)
-    diff = std::max(diff, std::abs(a.diffusion.values[e] - b.diffusion.values[e]) / wmax);
-  EXPECT_LT(diff, 1e-6);
+  EXPECT_LT(edge_difference(a, b, weight_max(loops)), 1e-6);
   EXPECT_NEAR(a.diffusion.energy, b.diffusion.energy, 1e-9 * b.diffusion.energy);
   EXPECT_EQ(zeros_of(a), zeros_of(b));
 }
