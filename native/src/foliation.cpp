@@ -187,16 +187,30 @@ void apply_move(const Connectivity& c, std::vector<double>& F, int v, const Whit
   if (m.snap_spoke >= 0) F[c.star_spoke[b + m.snap_spoke]] = 0.0;
 }
 
-double odd_path_measure(const Connectivity& c, const std::vector<double>& F, const std::vector<int>& odd_edges) {
+double odd_path_measure(const Connectivity& c, const std::vector<double>& F, const std::vector<int>& odd_edges,
+                        double bound) {
   std::vector<char> odd(c.n_edges, 0);
   for (int e : odd_edges) odd[e] ^= 1;
-  // Every such path passes through an endpoint of an odd edge.
-  std::vector<int> roots;
+  // Every such path passes through both ends of some odd edge, so it passes through any set of
+  // vertices that covers the odd edges; one search per root.  A loop's rungs fan out from its
+  // vertices to the far side of its strip, whose vertices carry several rungs each: covering
+  // them greedily by the end with more odd edges needs fewer roots than taking either end.
+  std::vector<int> degree(c.n_vertices, 0);
   for (int e = 0; e < c.n_edges; ++e)
-    if (odd[e]) roots.push_back(c.edge_vertices[e][0]);
+    if (odd[e])
+      for (int v : c.edge_vertices[e]) ++degree[v];
+  std::vector<char> chosen(c.n_vertices, 0);
+  std::vector<int> roots;
+  for (int e = 0; e < c.n_edges; ++e) {
+    if (!odd[e]) continue;
+    const int a = c.edge_vertices[e][0], b = c.edge_vertices[e][1];
+    if (chosen[a] || chosen[b]) continue;
+    const int r = degree[b] > degree[a] ? b : a;
+    chosen[r] = 1;
+    roots.push_back(r);
+  }
   std::sort(roots.begin(), roots.end());
-  roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
-  return detail::shortest_odd_walk(c, F, odd, roots, {}, false, false).length;
+  return detail::shortest_odd_walk(c, F, odd, roots, {}, false, false, bound).length;
 }
 
 }  // namespace hqd

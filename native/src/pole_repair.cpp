@@ -345,7 +345,7 @@ PoleRepairResult repair_poles(const Connectivity& c, const std::vector<double>& 
 
 bool ClassFloors::holds(const Connectivity& c, const std::vector<double>& F, double slack) const {
   for (size_t i = 0; i < odd_edges.size(); ++i)
-    if (odd_path_measure(c, F, odd_edges[i]) < floor[i] - slack) return false;
+    if (odd_path_measure(c, F, odd_edges[i], floor[i] - slack) < floor[i] - slack) return false;
   return true;
 }
 

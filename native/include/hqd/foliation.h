@@ -10,6 +10,7 @@
 
 #include "hqd/mesh.h"
 
+#include <limits>
 #include <vector>
 
 namespace hqd {
@@ -70,7 +71,9 @@ std::vector<std::pair<int, int>> sectors(const Connectivity& c, const std::vecto
 /// Class test (ALGORITHM.md Sec. 3): the smallest sum of F over closed edge paths that use the
 /// edges of `odd_edges` an odd number of times.  For a loop's rungs this is the transverse
 /// measure of the curves crossing the loop once; Whitehead moves keep it.  Returns +inf if no
-/// such path exists (a separating loop).
-double odd_path_measure(const Connectivity& c, const std::vector<double>& F, const std::vector<int>& odd_edges);
+/// such path exists (a separating loop).  With `bound`, only paths shorter than it are looked
+/// for (+inf if there is none): enough to test measure >= bound, and cheaper.
+double odd_path_measure(const Connectivity& c, const std::vector<double>& F, const std::vector<int>& odd_edges,
+                        double bound = std::numeric_limits<double>::infinity());
 
 }  // namespace hqd
