@@ -210,7 +210,7 @@ double odd_path_measure(const Connectivity& c, const std::vector<double>& F, con
     roots.push_back(r);
   }
   std::sort(roots.begin(), roots.end());
-  return detail::shortest_odd_walk(c, F, odd, roots, {}, false, false, bound).length;
+  return detail::shortest_odd_walk_length(c, F, odd, roots, bound);
 }
 
 }  // namespace hqd

@@ -3,17 +3,18 @@
 #include "hqd/generate.h"
 
 #include "hqd/errors.h"
+#include "parallel.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
-#include <system_error>
-#include <thread>
 #include <vector>
 
 namespace hqd {
 namespace {
+
+using detail::parallel_for;
 
 using Vec3 = OpenMesh::Vec3d;
 constexpr double kPi = 3.14159265358979323846;
@@ -25,35 +26,6 @@ constexpr double kSpacing = 1.8;  // distance between neighbouring torus centres
 constexpr double kBlend = 0.45;   // smooth-union width (cubic, C2 blend)
 constexpr double kBlendDrop = kBlend / 6.0;  // the most one blend lowers the plain minimum
 constexpr double kMaxVertices = 2.0e6;
-
-// Deterministic parallel loop over [0, n) in contiguous chunks (results never depend on the
-// number of threads: every index writes only its own output).
-template <class F>
-void parallel_for(int n, int min_chunk, const F& f) {
-  unsigned hw = std::thread::hardware_concurrency();
-  int nt = static_cast<int>(std::min(8u, std::max(1u, hw)));
-  nt = std::min(nt, std::max(1, n / std::max(1, min_chunk)));
-  if (nt <= 1) {
-    f(0, n);
-    return;
-  }
-  const int chunk = (n + nt - 1) / nt;
-  std::vector<std::thread> threads;
-  int started_until = chunk;  // [0, chunk) is done by this thread
-  for (int t = 1; t < nt; ++t) {
-    const int b = t * chunk, e = std::min(n, b + chunk);
-    if (b >= e) break;
-    try {
-      threads.emplace_back([&f, b, e] { f(b, e); });
-      started_until = e;
-    } catch (const std::system_error&) {
-      break;  // no more threads: the rest runs here
-    }
-  }
-  f(0, std::min(n, chunk));
-  if (started_until < n) f(started_until, n);
-  for (auto& th : threads) th.join();
-}
 
 struct Shape {
   int genus = 1;

@@ -1,5 +1,7 @@
 #include "graph_search.h"
 
+#include "parallel.h"
+
 #include <algorithm>
 #include <limits>
 #include <queue>
@@ -69,6 +71,65 @@ OddWalk shortest_odd_walk(const Connectivity& c, const std::vector<double>& cost
   }
   if (!found) best.length = inf;
   return best;
+}
+
+double shortest_odd_walk_length(const Connectivity& c, const std::vector<double>& cost, const std::vector<char>& odd,
+                                const std::vector<int>& roots, double bound) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const int n_roots = static_cast<int>(roots.size());
+  std::vector<int> rank(c.n_vertices, -1);  // a root's first position in `roots`
+  for (int k = n_roots - 1; k >= 0; --k) rank[roots[k]] = k;
+  // Thread t searches from roots t, t + T, ..., with its own bound, so the result does not
+  // depend on timing; a shorter walk found by one thread does not prune another's searches.
+  const int n_threads = std::max(1, std::min(worker_threads(), n_roots / 8));
+  std::vector<double> best(n_threads, bound);
+  parallel_for(n_threads, 1, [&](int t0, int t1) {
+    std::vector<double> dist(2 * c.n_vertices, inf);
+    std::vector<char> settled(2 * c.n_vertices, 0);
+    std::vector<int> touched;
+    using Item = std::pair<double, int>;
+    std::vector<Item> heap;
+    for (int t = t0; t < t1; ++t)
+      for (int k = t; k < n_roots; k += n_threads) {
+        const int r = roots[k];
+        if (rank[r] != k) continue;  // a repeated root
+        for (int x : touched) dist[x] = inf, settled[x] = 0;
+        touched.clear();
+        heap.clear();
+        dist[2 * r] = 0.0;
+        touched.push_back(2 * r);
+        heap.push_back({0.0, 2 * r});
+        // Dijkstra in the double cover from (r, 0).  A closed odd walk through r of length L
+        // is a path (r,0) -> (r,1); its mirror image (parities swapped) is a path back, so it
+        // has an edge a -> b with dist(a) and dist(mirror of b) both at most L / 2, and
+        // dist(a) + cost + dist(mirror of b) <= L.  Settling every node closer than best / 2
+        // and checking each edge against its settled mirror finds it.
+        while (!heap.empty()) {
+          std::pop_heap(heap.begin(), heap.end(), std::greater<Item>());
+          const auto [d, node] = heap.back();
+          heap.pop_back();
+          if (2.0 * d >= best[t]) break;
+          if (d > dist[node]) continue;
+          settled[node] = 1;
+          const int v = node / 2, parity = node % 2;
+          for (int j = c.star_begin[v]; j < c.star_begin[v + 1]; ++j) {
+            const int u = c.star_nbr[j], e = c.star_spoke[j];
+            if (rank[u] >= 0 && rank[u] < k) continue;  // walks through earlier roots: searched
+            const int next = 2 * u + (parity ^ odd[e]), mirror = next ^ 1;
+            const double nd = d + cost[e];
+            if (settled[mirror] && nd + dist[mirror] < best[t]) best[t] = nd + dist[mirror];
+            if (nd < dist[next]) {
+              if (dist[next] == inf) touched.push_back(next);
+              dist[next] = nd;
+              heap.push_back({nd, next});
+              std::push_heap(heap.begin(), heap.end(), std::greater<Item>());
+            }
+          }
+        }
+      }
+  });
+  const double shortest = *std::min_element(best.begin(), best.end());
+  return shortest < bound ? shortest : inf;
 }
 
 OddWalkBound odd_walk_bound(const Connectivity& c, const std::vector<double>& cost, const std::vector<char>& odd,

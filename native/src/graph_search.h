@@ -40,6 +40,12 @@ OddWalk shortest_odd_walk(const Connectivity& c, const std::vector<double>& cost
                           const std::vector<int>& roots, const std::vector<char>& blocked, bool want_walk,
                           bool simple_only, double bound = std::numeric_limits<double>::infinity());
 
+/// The length alone of shortest_odd_walk(c, cost, odd, roots, {}, false, false, bound), found
+/// with fewer visits: the search from roots[k] skips roots[0..k-1], since a walk through one of
+/// them was already looked for from it (every walk is found from the first of its roots).
+double shortest_odd_walk_length(const Connectivity& c, const std::vector<double>& cost, const std::vector<char>& odd,
+                                const std::vector<int>& roots, double bound = std::numeric_limits<double>::infinity());
+
 /// A lower bound on shortest_odd_walk over the same roots, from one multi-source search in the
 /// double cover: a closed odd walk through a root passes a vertex x with d0(x) + d1(x) <= its
 /// length, d0 / d1 being the distance from the nearest root at even / odd parity.  `root0` and

@@ -4,6 +4,9 @@
 #include "hqd/generate.h"
 
 #include <cmath>
+#include <limits>
+#include <queue>
+#include <random>
 
 using namespace hqd;
 
@@ -197,4 +200,66 @@ TEST(Foliation, MovesKeepValidityAndNeverRaiseEnergy) {
     ASSERT_TRUE(star_valid(c, F, v, 1e-9)) << "step " << step;
   }
   EXPECT_EQ(classify(c, F, kTau).invalid_faces, 0);
+}
+
+// The class test's search (one Dijkstra per root of a cover of the odd edges, each skipping the
+// roots before it and stopping at half the best length, on several threads) against the plain
+// definition: a Dijkstra in the double cover from every vertex, to its other copy.
+TEST(Foliation, OddPathMeasureMatchesEveryVertexSearch) {
+  std::mt19937 rng(5);
+  const auto mesh = generate_surface({2, 8});
+  const auto c = build_connectivity(mesh);
+  const double inf = std::numeric_limits<double>::infinity();
+  auto reference = [&](const std::vector<double>& F, const std::vector<int>& odd_edges) {
+    std::vector<char> odd(c.n_edges, 0);
+    for (int e : odd_edges) odd[e] ^= 1;
+    double best = inf;
+    for (int r = 0; r < c.n_vertices; ++r) {
+      std::vector<double> dist(2 * c.n_vertices, inf);
+      using Item = std::pair<double, int>;
+      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+      dist[2 * r] = 0.0;
+      pq.push({0.0, 2 * r});
+      while (!pq.empty()) {
+        const auto [d, node] = pq.top();
+        pq.pop();
+        if (d > dist[node]) continue;
+        const int v = node / 2;
+        for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+          const int next = 2 * c.star_nbr[k] + ((node % 2) ^ odd[c.star_spoke[k]]);
+          if (d + F[c.star_spoke[k]] < dist[next]) dist[next] = d + F[c.star_spoke[k]], pq.push({dist[next], next});
+        }
+      }
+      best = std::min(best, dist[2 * r + 1]);
+    }
+    return best;
+  };
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::uniform_int_distribution<int> edge(0, c.n_edges - 1);
+  int checked = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<double> F(c.n_edges);
+    for (double& x : F) x = unit(rng) < 0.2 ? 0.0 : unit(rng);  // zero edges make ties
+    std::vector<int> odd_edges;
+    const int n_odd = 1 + trial * 7;
+    for (int i = 0; i < n_odd; ++i) odd_edges.push_back(edge(rng));
+    const double expected = reference(F, odd_edges);
+    const double measure = odd_path_measure(c, F, odd_edges);
+    if (std::isinf(expected)) {
+      EXPECT_TRUE(std::isinf(measure)) << "trial " << trial;
+      continue;
+    }
+    ++checked;
+    EXPECT_NEAR(measure, expected, 1e-12) << "trial " << trial;
+    // With a bound: the same length when it is shorter, none when it is not.
+    EXPECT_NEAR(odd_path_measure(c, F, odd_edges, expected + 1e-9), expected, 1e-12) << "trial " << trial;
+    EXPECT_TRUE(std::isinf(odd_path_measure(c, F, odd_edges, expected - 1e-9))) << "trial " << trial;
+  }
+  EXPECT_GE(checked, 10);
+  // A vertex's spokes: every closed walk crosses them an even number of times.
+  std::vector<int> star;
+  for (int k = c.star_begin[7]; k < c.star_begin[8]; ++k) star.push_back(c.star_spoke[k]);
+  std::vector<double> ones(c.n_edges, 1.0);
+  EXPECT_TRUE(std::isinf(reference(ones, star)));
+  EXPECT_TRUE(std::isinf(odd_path_measure(c, ones, star)));
 }
