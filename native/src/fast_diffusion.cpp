@@ -1,7 +1,5 @@
 #include "hqd/fast_diffusion.h"
 
-#include "hqd/pole_repair.h"
-
 #include "hqd/errors.h"
 #include "hqd/foliation.h"
 #include "hqd/pole_repair.h"
@@ -607,16 +605,25 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   // Poles that no move removes (dead-end strips of the foliation graph): collapse each into a
   // zero by a regular disk (pole_repair.h), then run the rounds again.
   if (capped || pass >= opts.fast.pole_repair_passes || classify(c, F, tau).poles.empty()) break;
-  // Each kept disk must leave every loop's class-test measure at least its value on F(0)
-  // (pole_repair.h): checked once for the whole pass, and if that fails the pass is redone with
-  // the check after every disk.
+  // The pass must leave every loop's class-test measure at least its value on F(0)
+  // (pole_repair.h): checked once for the whole pass.  If some loops fall below, the pass is
+  // redone with those loops checked after every disk and the others once at the end; if one of
+  // the others falls below then, it is redone with every loop checked after every disk.
   if (floors.odd_edges.empty()) floors = class_floors(c, initial, tau);
   const double slack = 1e-7 * weight_max;
   const std::vector<double> before_pass = F;
   PoleRepairResult pr = repair_poles(c, alpha, F, tau);
-  if (pr.repaired > 0 && !floors.holds(c, F, slack)) {
+  std::vector<int> failed;
+  if (pr.repaired > 0 && !floors.holds(c, F, slack, nullptr, &failed)) {
+    std::vector<int> others;
+    for (int i = 0; i < static_cast<int>(floors.odd_edges.size()); ++i)
+      if (std::find(failed.begin(), failed.end(), i) == failed.end()) others.push_back(i);
     F = before_pass;
-    pr = repair_poles(c, alpha, F, tau, {}, [&](const std::vector<double>& X) { return floors.holds(c, X, slack); });
+    pr = repair_poles(c, alpha, F, tau, {}, [&](const std::vector<double>& X) { return floors.holds(c, X, slack, &failed); });
+    if (pr.repaired > 0 && !floors.holds(c, F, slack, &others)) {
+      F = before_pass;
+      pr = repair_poles(c, alpha, F, tau, {}, [&](const std::vector<double>& X) { return floors.holds(c, X, slack); });
+    }
   }
   if (pr.repaired == 0) break;
   r.pole_repairs += pr.repaired;

@@ -343,10 +343,19 @@ PoleRepairResult repair_poles(const Connectivity& c, const std::vector<double>& 
   return result;
 }
 
-bool ClassFloors::holds(const Connectivity& c, const std::vector<double>& F, double slack) const {
-  for (size_t i = 0; i < odd_edges.size(); ++i)
-    if (odd_path_measure(c, F, odd_edges[i], floor[i] - slack) < floor[i] - slack) return false;
-  return true;
+bool ClassFloors::holds(const Connectivity& c, const std::vector<double>& F, double slack,
+                        const std::vector<int>* loops, std::vector<int>* failed) const {
+  if (failed) failed->clear();
+  const int n = loops ? static_cast<int>(loops->size()) : static_cast<int>(odd_edges.size());
+  bool ok = true;
+  for (int j = 0; j < n; ++j) {
+    const int i = loops ? (*loops)[j] : j;
+    if (odd_path_measure(c, F, odd_edges[i], floor[i] - slack) >= floor[i] - slack) continue;
+    ok = false;
+    if (!failed) return false;
+    failed->push_back(i);
+  }
+  return ok;
 }
 
 ClassFloors class_floors(const Connectivity& c, const std::vector<double>& F0, double tau) {

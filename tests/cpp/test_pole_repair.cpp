@@ -91,6 +91,41 @@ TEST(PoleRepair, ClassFloorsRefuseTheDiskThatChangesTheClassOfAGtpPole) {
   EXPECT_GT(lowered_unguarded, 0) << "no case shows what the class floors are for: the test needs a new case";
 }
 
+// ClassFloors::holds on a subset of the loops, and the list of the loops below their floor
+// (fast_diffuse checks the failing loops after every disk and the others once per pass).
+TEST(PoleRepair, ClassFloorsListAndCheckSubsetsOfLoops) {
+  const auto L = test::load_tri_mesh(generate_surface({3, 10}));
+  const Connectivity c = build_connectivity(L.mesh);
+  int cases = 0;
+  for (const auto& loops : test::loop_configurations(L.mesh, c, 3, 4, 3)) {
+    if (loops.size() < 2) continue;
+    const InitialFoliation init = initial_foliation(c, 3, loops);
+    double wmax = 0.0;
+    for (const auto& l : loops) wmax = std::max(wmax, l.weight);
+    const double tau = 1e-12 * wmax, slack = 1e-7 * wmax;
+    const ClassFloors floors = class_floors(c, init.values, tau);
+    ASSERT_EQ(floors.odd_edges.size(), loops.size());
+    std::vector<int> failed{-1};
+    EXPECT_TRUE(floors.holds(c, init.values, slack, nullptr, &failed));
+    EXPECT_TRUE(failed.empty());
+    // Halve the rungs of loop 0: its measure drops; the others' are whatever they are.
+    std::vector<double> F = init.values;
+    for (int e : floors.odd_edges[0]) F[e] *= 0.5;
+    std::vector<int> below, above;
+    for (int i = 0; i < static_cast<int>(floors.odd_edges.size()); ++i)
+      (odd_path_measure(c, F, floors.odd_edges[i]) < floors.floor[i] - slack ? below : above).push_back(i);
+    ASSERT_FALSE(below.empty());
+    EXPECT_EQ(below[0], 0);
+    EXPECT_FALSE(floors.holds(c, F, slack));
+    EXPECT_FALSE(floors.holds(c, F, slack, nullptr, &failed));
+    EXPECT_EQ(failed, below);
+    EXPECT_FALSE(floors.holds(c, F, slack, &below));
+    EXPECT_TRUE(floors.holds(c, F, slack, &above));
+    cases += !above.empty();
+  }
+  EXPECT_GT(cases, 0) << "no configuration kept a loop above its floor: the test needs a new case";
+}
+
 // 3holes_15k (genus 3) with one handle loop: the three-step diffusion without the repair ends
 // with poles at the tips of dead-end strips of the foliation graph; with it, pole-free, converged,
 // lower in energy, zeros of index 4 - 4g, and the loop's transverse measure still its weight.

@@ -80,8 +80,11 @@ PoleRepairResult repair_poles(const Connectivity& c, const std::vector<double>& 
 struct ClassFloors {
   std::vector<std::vector<int>> odd_edges;  ///< one rung set per loop
   std::vector<double> floor;                ///< odd_path_measure(F(0), rungs)
-  /// True if every measure of F is at least its floor minus `slack`.
-  bool holds(const Connectivity& c, const std::vector<double>& F, double slack) const;
+  /// True if every measure of F is at least its floor minus `slack`; with `loops`, only those
+  /// (indices into odd_edges).  With `failed`, every loop is checked (no early return) and the
+  /// ones below their floor are listed there.
+  bool holds(const Connectivity& c, const std::vector<double>& F, double slack,
+             const std::vector<int>* loops = nullptr, std::vector<int>* failed = nullptr) const;
 };
 ClassFloors class_floors(const Connectivity& c, const std::vector<double>& F0, double tau);
 
