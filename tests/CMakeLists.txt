@@ -13,6 +13,11 @@ foreach(name mesh_io loops foliation diffusion fast_diffusion pole_repair wrong_
   target_link_libraries(test_${name} PRIVATE hqd_test_support GTest::gtest_main)
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1800)
 endforeach()
+# The private parallel loop, tested through its header.
+add_executable(test_parallel cpp/test_parallel.cpp)
+target_include_directories(test_parallel PRIVATE ${CMAKE_SOURCE_DIR}/native/src)
+target_link_libraries(test_parallel PRIVATE Threads::Threads GTest::gtest_main)
+gtest_discover_tests(test_parallel DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_bad_inputs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:hqd_cli> ${HQD_SHARED_MESHES})

@@ -3,6 +3,7 @@
 #include "parallel.h"
 
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <queue>
 
@@ -79,18 +80,19 @@ double shortest_odd_walk_length(const Connectivity& c, const std::vector<double>
   const int n_roots = static_cast<int>(roots.size());
   std::vector<int> rank(c.n_vertices, -1);  // a root's first position in `roots`
   for (int k = n_roots - 1; k >= 0; --k) rank[roots[k]] = k;
-  // Thread t searches from roots t, t + T, ..., with its own bound, so the result does not
-  // depend on timing; a shorter walk found by one thread does not prune another's searches.
-  const int n_threads = std::max(1, std::min(worker_threads(), n_roots / 8));
-  std::vector<double> best(n_threads, bound);
-  parallel_for(n_threads, 1, [&](int t0, int t1) {
+  // Group g searches from roots g, g + G, ... with its own bound, so the result does not depend
+  // on timing; the groups (a fixed number, not the machine's threads) run in parallel.
+  const int n_groups = std::max(1, std::min(8, n_roots / 8));
+  std::vector<double> best(n_groups, bound);
+  parallel_for(n_groups, 1, [&](int g0, int g1) {
     std::vector<double> dist(2 * c.n_vertices, inf);
     std::vector<char> settled(2 * c.n_vertices, 0);
     std::vector<int> touched;
     using Item = std::pair<double, int>;
     std::vector<Item> heap;
-    for (int t = t0; t < t1; ++t)
-      for (int k = t; k < n_roots; k += n_threads) {
+    for (int g = g0; g < g1; ++g) {
+      double group_best = bound;
+      for (int k = g; k < n_roots; k += n_groups) {
         const int r = roots[k];
         if (rank[r] != k) continue;  // a repeated root
         for (int x : touched) dist[x] = inf, settled[x] = 0;
@@ -108,7 +110,7 @@ double shortest_odd_walk_length(const Connectivity& c, const std::vector<double>
           std::pop_heap(heap.begin(), heap.end(), std::greater<Item>());
           const auto [d, node] = heap.back();
           heap.pop_back();
-          if (2.0 * d >= best[t]) break;
+          if (2.0 * d >= group_best) break;
           if (d > dist[node]) continue;
           settled[node] = 1;
           const int v = node / 2, parity = node % 2;
@@ -117,7 +119,7 @@ double shortest_odd_walk_length(const Connectivity& c, const std::vector<double>
             if (rank[u] >= 0 && rank[u] < k) continue;  // walks through earlier roots: searched
             const int next = 2 * u + (parity ^ odd[e]), mirror = next ^ 1;
             const double nd = d + cost[e];
-            if (settled[mirror] && nd + dist[mirror] < best[t]) best[t] = nd + dist[mirror];
+            if (settled[mirror] && nd + dist[mirror] < group_best) group_best = nd + dist[mirror];
             if (nd < dist[next]) {
               if (dist[next] == inf) touched.push_back(next);
               dist[next] = nd;
@@ -127,6 +129,8 @@ double shortest_odd_walk_length(const Connectivity& c, const std::vector<double>
           }
         }
       }
+      best[g] = group_best;
+    }
   });
   const double shortest = *std::min_element(best.begin(), best.end());
   return shortest < bound ? shortest : inf;

@@ -40,9 +40,12 @@ OddWalk shortest_odd_walk(const Connectivity& c, const std::vector<double>& cost
                           const std::vector<int>& roots, const std::vector<char>& blocked, bool want_walk,
                           bool simple_only, double bound = std::numeric_limits<double>::infinity());
 
-/// The length alone of shortest_odd_walk(c, cost, odd, roots, {}, false, false, bound), found
-/// with fewer visits: the search from roots[k] skips roots[0..k-1], since a walk through one of
-/// them was already looked for from it (every walk is found from the first of its roots).
+/// The length alone of shortest_odd_walk(c, cost, odd, roots, {}, false, false, bound), up to
+/// rounding (its sums run in another order: a few ulps), found with fewer visits: each search
+/// stops at half the best length (a walk and its mirror image in the double cover meet halfway),
+/// the search from roots[k] skips roots[0..k-1] (a walk through one of them was searched from
+/// it), and the roots are searched in up to 8 groups in parallel (parallel.h), each with its
+/// own bound; the groups do not depend on the machine, so neither does the result.
 double shortest_odd_walk_length(const Connectivity& c, const std::vector<double>& cost, const std::vector<char>& odd,
                                 const std::vector<int>& roots, double bound = std::numeric_limits<double>::infinity());
 

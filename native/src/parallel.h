@@ -2,20 +2,29 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdlib>
+#include <exception>
 #include <system_error>
 #include <thread>
 #include <vector>
 
 namespace hqd::detail {
 
-/// Threads parallel_for uses: the hardware's, at most 8.
+/// Threads parallel_for uses: the hardware's, at most 8, or HQD_THREADS if set (>= 1; e.g. to
+/// leave cores to a host application such as Blender).
 inline int worker_threads() {
+  if (const char* env = std::getenv("HQD_THREADS")) {
+    const int n = std::atoi(env);
+    if (n >= 1) return std::min(n, 64);
+  }
   const unsigned hw = std::thread::hardware_concurrency();
   return static_cast<int>(std::min(8u, std::max(1u, hw)));
 }
 
-// Deterministic parallel loop over [0, n) in contiguous chunks (results never depend on the
-// number of threads: every index writes only its own output).
+/// Runs f(begin, end) over [0, n) in contiguous chunks of at least `min_chunk` indices, on up to
+/// worker_threads() threads (the calling thread takes the first chunk).  Results are the same
+/// for any number of threads when every index writes only its own output.  An exception thrown
+/// by a chunk is rethrown here after every thread has joined (the first chunk's, by position).
 template <class F>
 void parallel_for(int n, int min_chunk, const F& f) {
   int nt = worker_threads();
@@ -25,21 +34,38 @@ void parallel_for(int n, int min_chunk, const F& f) {
     return;
   }
   const int chunk = (n + nt - 1) / nt;
+  std::vector<std::exception_ptr> errors(nt + 1);  // by chunk position; the last for a rest
+  auto run = [&f, &errors](int slot, int b, int e) {
+    try {
+      f(b, e);
+    } catch (...) {
+      errors[slot] = std::current_exception();
+    }
+  };
   std::vector<std::thread> threads;
+  struct Joiner {
+    std::vector<std::thread>& ts;
+    ~Joiner() {
+      for (auto& th : ts)
+        if (th.joinable()) th.join();
+    }
+  } joiner{threads};
   int started_until = chunk;  // [0, chunk) is done by this thread
   for (int t = 1; t < nt; ++t) {
     const int b = t * chunk, e = std::min(n, b + chunk);
     if (b >= e) break;
     try {
-      threads.emplace_back([&f, b, e] { f(b, e); });
+      threads.emplace_back(run, t, b, e);
       started_until = e;
     } catch (const std::system_error&) {
       break;  // no more threads: the rest runs here
     }
   }
-  f(0, std::min(n, chunk));
-  if (started_until < n) f(started_until, n);
+  run(0, 0, std::min(n, chunk));
+  if (started_until < n) run(nt, started_until, n);
   for (auto& th : threads) th.join();
+  for (const auto& error : errors)
+    if (error) std::rethrow_exception(error);
 }
 
 }  // namespace hqd::detail

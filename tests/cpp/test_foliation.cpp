@@ -203,7 +203,7 @@ TEST(Foliation, MovesKeepValidityAndNeverRaiseEnergy) {
 }
 
 // The class test's search (one Dijkstra per root of a cover of the odd edges, each skipping the
-// roots before it and stopping at half the best length, on several threads) against the plain
+// roots before it and stopping at half the best length, in parallel groups) against the plain
 // definition: a Dijkstra in the double cover from every vertex, to its other copy.
 TEST(Foliation, OddPathMeasureMatchesEveryVertexSearch) {
   std::mt19937 rng(5);
@@ -256,6 +256,55 @@ TEST(Foliation, OddPathMeasureMatchesEveryVertexSearch) {
     EXPECT_TRUE(std::isinf(odd_path_measure(c, F, odd_edges, expected - 1e-9))) << "trial " << trial;
   }
   EXPECT_GE(checked, 10);
+  // Loops' rungs (the class test's real use): long walks around the surface, and with the
+  // longer loops 64 roots or more (8 groups of searches).
+  const auto big = generate_surface({2, 16});
+  const auto cb = build_connectivity(big);
+  auto reference_b = [&](const std::vector<double>& F, const std::vector<int>& odd_edges) {
+    std::vector<char> odd(cb.n_edges, 0);
+    for (int e : odd_edges) odd[e] ^= 1;
+    double best = inf;
+    for (int r = 0; r < cb.n_vertices; ++r) {
+      std::vector<double> dist(2 * cb.n_vertices, inf);
+      using Item = std::pair<double, int>;
+      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+      dist[2 * r] = 0.0;
+      pq.push({0.0, 2 * r});
+      while (!pq.empty()) {
+        const auto [d, node] = pq.top();
+        pq.pop();
+        if (d > dist[node] || d >= best) continue;
+        const int v = node / 2;
+        for (int k = cb.star_begin[v]; k < cb.star_begin[v + 1]; ++k) {
+          const int next = 2 * cb.star_nbr[k] + ((node % 2) ^ odd[cb.star_spoke[k]]);
+          if (d + F[cb.star_spoke[k]] < dist[next]) dist[next] = d + F[cb.star_spoke[k]], pq.push({dist[next], next});
+        }
+      }
+      best = std::min(best, dist[2 * r + 1]);
+    }
+    return best;
+  };
+  std::vector<std::vector<int>> rung_sets{{}};  // the last: every loop's rungs (127 roots, 8 groups)
+  for (const auto& loops : test::loop_configurations(big, cb, 2, 3, 9))
+    for (const auto& loop : initial_foliation(cb, 2, loops).loops) {
+      rung_sets.insert(rung_sets.end() - 1, loop.rungs);
+      rung_sets.back().insert(rung_sets.back().end(), loop.rungs.begin(), loop.rungs.end());
+    }
+  EXPECT_GE(rung_sets.size(), 4u);
+  EXPECT_GE(rung_sets.back().size(), 200u);
+  for (const auto& rungs : rung_sets) {
+    {
+      std::vector<double> F(cb.n_edges);
+      for (double& x : F) x = unit(rng) < 0.2 ? 0.0 : unit(rng);
+      const double expected = reference_b(F, rungs);
+      ASSERT_TRUE(std::isfinite(expected));
+      const double measure = odd_path_measure(cb, F, rungs);
+      EXPECT_NEAR(measure, expected, 1e-12 * expected);
+      // Only walks strictly shorter than the bound count.
+      EXPECT_TRUE(std::isinf(odd_path_measure(cb, F, rungs, measure)));
+      EXPECT_EQ(odd_path_measure(cb, F, rungs, std::nextafter(measure, inf)), measure);
+    }
+  }
   // A vertex's spokes: every closed walk crosses them an even number of times.
   std::vector<int> star;
   for (int k = c.star_begin[7]; k < c.star_begin[8]; ++k) star.push_back(c.star_spoke[k]);
