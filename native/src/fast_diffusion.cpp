@@ -518,7 +518,19 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     F0 = std::move(w.values);
     moves += w.moves;
     if (w.moves == 0 || moves >= cap) break;
-    const FixedCombinatoricsStep st = solve(F0);
+    // Only a vertex with a positive spoke can be free (below), and while the visited region is
+    // small most have none: solving over them alone is the same solve, without factorizing the
+    // rest of the mesh (gen:2:129 with its automatic loops: 23 sweeps, the first half of them
+    // on less than half the mesh).
+    std::vector<int> live;
+    for (int v = 0; v < c.n_vertices; ++v)
+      for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k)
+        if (F0[c.star_spoke[k]] > tau) {
+          live.push_back(v);
+          break;
+        }
+    const bool part = 2 * static_cast<long long>(live.size()) < c.n_vertices;
+    const FixedCombinatoricsStep st = solve(F0, part ? &live : nullptr);
     long long done = 0;
     for (char x : visited) done += x;
     report("stage1", moves, st.energy_after, static_cast<double>(done) / c.n_vertices);

@@ -199,6 +199,39 @@ TEST(FastDiffusion, PatchStepIsTheWholeStepRestricted) {
     EXPECT_EQ(face_index(c, F, f, tau), fi[f]) << "face " << f;
   }
   for (int v = 0; v < c.n_vertices; ++v) EXPECT_EQ(vertex_index(c, F, v, tau), vi[v]) << "vertex " << v;
+
+  // Early in stage 1 (fast_diffuse solves over the vertices with a positive spoke while they are
+  // less than half the mesh): those vertices hold every free one, so that is the whole step.
+  std::vector<double> alpha0 = cotan_weights(L.mesh, c0);
+  for (double& x : alpha0) x = std::max(x, 1e-3);
+  DiffusionOptions o;
+  o.max_moves = c0.n_vertices / 3;
+  std::vector<char> visited(c0.n_vertices, 0);
+  const std::vector<double> S =
+      detail::whitehead_stages(c0, alpha0, initial_foliation(c0, 2, loops).values, wmax, o, 1, 1, &visited).values;
+  const double tau0 = o.tight_tolerance * wmax;
+  std::vector<int> live;
+  for (int v = 0; v < c0.n_vertices; ++v)
+    for (int k = c0.star_begin[v]; k < c0.star_begin[v + 1]; ++k)
+      if (S[c0.star_spoke[k]] > tau0) {
+        live.push_back(v);
+        break;
+      }
+  ASSERT_LT(2 * live.size(), static_cast<size_t>(c0.n_vertices)) << "stage 1 went too far for the comparison";
+  std::vector<double> sw = S, sp = S;
+  const FixedCombinatoricsStep sa = fixed_combinatorics_step(c0, alpha0, sw, tau0, 30);
+  const FixedCombinatoricsStep sb = fixed_combinatorics_step(c0, alpha0, sp, tau0, 30, &live);
+  ASSERT_TRUE(sa.taken);
+  EXPECT_EQ(sa.taken, sb.taken);
+  EXPECT_EQ(sa.free_vertices, sb.free_vertices);
+  EXPECT_EQ(sa.pinned, sb.pinned);
+  double sdiff = 0.0, smoved = 0.0;
+  for (size_t e = 0; e < S.size(); ++e) {
+    sdiff = std::max(sdiff, std::abs(sw[e] - sp[e]) / wmax);
+    smoved = std::max(smoved, std::abs(sw[e] - S[e]) / wmax);
+  }
+  EXPECT_GT(smoved, 1e-4);
+  EXPECT_LT(sdiff, 1e-10);
 }
 
 // Local rounds (FastDiffusionOptions::local_rounds) change the route, not the result: the same
