@@ -161,23 +161,29 @@ TEST(FastDiffusion, PatchStepIsTheWholeStepRestricted) {
   const std::vector<double> F0 = r.intrinsic ? r.working_values : r.diffusion.values;
   const double tau = r.tau, wmax = weight_max(loops);
 
-  std::vector<double> whole = F0, all = F0;
+  // The step over `patch` against the whole-mesh step from the same F; returns the latter.
+  auto same_step = [wmax](const Connectivity& cc, const std::vector<double>& al, const std::vector<double>& F, double t,
+                          const std::vector<int>& patch) {
+    std::vector<double> whole = F, part = F;
+    const FixedCombinatoricsStep a = fixed_combinatorics_step(cc, al, whole, t, 30);
+    const FixedCombinatoricsStep b = fixed_combinatorics_step(cc, al, part, t, 30, &patch);
+    EXPECT_TRUE(a.taken);
+    EXPECT_TRUE(b.taken);
+    EXPECT_EQ(a.free_vertices, b.free_vertices);
+    EXPECT_EQ(a.pinned, b.pinned);
+    EXPECT_EQ(a.solves, b.solves);
+    double diff = 0.0, moved = 0.0;
+    for (size_t e = 0; e < F.size(); ++e) {
+      diff = std::max(diff, std::abs(whole[e] - part[e]) / wmax);
+      moved = std::max(moved, std::abs(whole[e] - F[e]) / wmax);
+    }
+    EXPECT_GT(moved, 1e-4) << "the step must move something for the comparison to mean anything";
+    EXPECT_LT(diff, 1e-10);
+    return a;
+  };
   std::vector<int> every(c.n_vertices);
   for (int v = 0; v < c.n_vertices; ++v) every[v] = v;
-  const FixedCombinatoricsStep a = fixed_combinatorics_step(c, r.alpha, whole, tau, 30);
-  const FixedCombinatoricsStep b = fixed_combinatorics_step(c, r.alpha, all, tau, 30, &every);
-  ASSERT_TRUE(a.taken);
-  ASSERT_TRUE(b.taken);
-  EXPECT_EQ(a.free_vertices, b.free_vertices);
-  EXPECT_EQ(a.pinned, b.pinned);
-  EXPECT_EQ(a.solves, b.solves);
-  double diff = 0.0, moved = 0.0;
-  for (size_t e = 0; e < F0.size(); ++e) {
-    diff = std::max(diff, std::abs(whole[e] - all[e]) / wmax);
-    moved = std::max(moved, std::abs(whole[e] - F0[e]) / wmax);
-  }
-  EXPECT_GT(moved, 1e-4) << "the step must move something for the comparison to mean anything";
-  EXPECT_LT(diff, 1e-10);
+  const FixedCombinatoricsStep a = same_step(c, r.alpha, F0, tau, every);
 
   // Half the mesh: the vertices with the lower half of the ids.
   std::vector<int> half;
@@ -218,20 +224,7 @@ TEST(FastDiffusion, PatchStepIsTheWholeStepRestricted) {
         break;
       }
   ASSERT_LT(2 * live.size(), static_cast<size_t>(c0.n_vertices)) << "stage 1 went too far for the comparison";
-  std::vector<double> sw = S, sp = S;
-  const FixedCombinatoricsStep sa = fixed_combinatorics_step(c0, alpha0, sw, tau0, 30);
-  const FixedCombinatoricsStep sb = fixed_combinatorics_step(c0, alpha0, sp, tau0, 30, &live);
-  ASSERT_TRUE(sa.taken);
-  EXPECT_EQ(sa.taken, sb.taken);
-  EXPECT_EQ(sa.free_vertices, sb.free_vertices);
-  EXPECT_EQ(sa.pinned, sb.pinned);
-  double sdiff = 0.0, smoved = 0.0;
-  for (size_t e = 0; e < S.size(); ++e) {
-    sdiff = std::max(sdiff, std::abs(sw[e] - sp[e]) / wmax);
-    smoved = std::max(smoved, std::abs(sw[e] - S[e]) / wmax);
-  }
-  EXPECT_GT(smoved, 1e-4);
-  EXPECT_LT(sdiff, 1e-10);
+  same_step(c0, alpha0, S, tau0, live);
 }
 
 // Local rounds (FastDiffusionOptions::local_rounds) change the route, not the result: the same

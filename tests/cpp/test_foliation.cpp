@@ -47,6 +47,34 @@ bool star_valid(const Connectivity& c, const std::vector<double>& F, int v, doub
   return true;
 }
 
+// The class test by its definition: the shortest closed walk crossing `odd_edges` an odd number
+// of times, from a Dijkstra in the double cover from every vertex to its other copy.
+double every_vertex_odd_walk(const Connectivity& c, const std::vector<double>& F, const std::vector<int>& odd_edges) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<char> odd(c.n_edges, 0);
+  for (int e : odd_edges) odd[e] ^= 1;
+  double best = inf;
+  for (int r = 0; r < c.n_vertices; ++r) {
+    std::vector<double> dist(2 * c.n_vertices, inf);
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+    dist[2 * r] = 0.0;
+    pq.push({0.0, 2 * r});
+    while (!pq.empty()) {
+      const auto [d, node] = pq.top();
+      pq.pop();
+      if (d > dist[node] || d >= best) continue;
+      const int v = node / 2;
+      for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+        const int next = 2 * c.star_nbr[k] + ((node % 2) ^ odd[c.star_spoke[k]]);
+        if (d + F[c.star_spoke[k]] < dist[next]) dist[next] = d + F[c.star_spoke[k]], pq.push({dist[next], next});
+      }
+    }
+    best = std::min(best, dist[2 * r + 1]);
+  }
+  return best;
+}
+
 }  // namespace
 
 TEST(Foliation, FaceMarkersAndIndices) {
@@ -210,30 +238,6 @@ TEST(Foliation, OddPathMeasureMatchesEveryVertexSearch) {
   const auto mesh = generate_surface({2, 8});
   const auto c = build_connectivity(mesh);
   const double inf = std::numeric_limits<double>::infinity();
-  auto reference = [&](const std::vector<double>& F, const std::vector<int>& odd_edges) {
-    std::vector<char> odd(c.n_edges, 0);
-    for (int e : odd_edges) odd[e] ^= 1;
-    double best = inf;
-    for (int r = 0; r < c.n_vertices; ++r) {
-      std::vector<double> dist(2 * c.n_vertices, inf);
-      using Item = std::pair<double, int>;
-      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
-      dist[2 * r] = 0.0;
-      pq.push({0.0, 2 * r});
-      while (!pq.empty()) {
-        const auto [d, node] = pq.top();
-        pq.pop();
-        if (d > dist[node]) continue;
-        const int v = node / 2;
-        for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
-          const int next = 2 * c.star_nbr[k] + ((node % 2) ^ odd[c.star_spoke[k]]);
-          if (d + F[c.star_spoke[k]] < dist[next]) dist[next] = d + F[c.star_spoke[k]], pq.push({dist[next], next});
-        }
-      }
-      best = std::min(best, dist[2 * r + 1]);
-    }
-    return best;
-  };
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::uniform_int_distribution<int> edge(0, c.n_edges - 1);
   int checked = 0;
@@ -243,7 +247,7 @@ TEST(Foliation, OddPathMeasureMatchesEveryVertexSearch) {
     std::vector<int> odd_edges;
     const int n_odd = 1 + trial * 7;
     for (int i = 0; i < n_odd; ++i) odd_edges.push_back(edge(rng));
-    const double expected = reference(F, odd_edges);
+    const double expected = every_vertex_odd_walk(c, F, odd_edges);
     const double measure = odd_path_measure(c, F, odd_edges);
     if (std::isinf(expected)) {
       EXPECT_TRUE(std::isinf(measure)) << "trial " << trial;
@@ -260,30 +264,6 @@ TEST(Foliation, OddPathMeasureMatchesEveryVertexSearch) {
   // longer loops 64 roots or more (8 groups of searches).
   const auto big = generate_surface({2, 16});
   const auto cb = build_connectivity(big);
-  auto reference_b = [&](const std::vector<double>& F, const std::vector<int>& odd_edges) {
-    std::vector<char> odd(cb.n_edges, 0);
-    for (int e : odd_edges) odd[e] ^= 1;
-    double best = inf;
-    for (int r = 0; r < cb.n_vertices; ++r) {
-      std::vector<double> dist(2 * cb.n_vertices, inf);
-      using Item = std::pair<double, int>;
-      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
-      dist[2 * r] = 0.0;
-      pq.push({0.0, 2 * r});
-      while (!pq.empty()) {
-        const auto [d, node] = pq.top();
-        pq.pop();
-        if (d > dist[node] || d >= best) continue;
-        const int v = node / 2;
-        for (int k = cb.star_begin[v]; k < cb.star_begin[v + 1]; ++k) {
-          const int next = 2 * cb.star_nbr[k] + ((node % 2) ^ odd[cb.star_spoke[k]]);
-          if (d + F[cb.star_spoke[k]] < dist[next]) dist[next] = d + F[cb.star_spoke[k]], pq.push({dist[next], next});
-        }
-      }
-      best = std::min(best, dist[2 * r + 1]);
-    }
-    return best;
-  };
   std::vector<std::vector<int>> rung_sets{{}};  // the last: every loop's rungs (127 roots, 8 groups)
   for (const auto& loops : test::loop_configurations(big, cb, 2, 3, 9))
     for (const auto& loop : initial_foliation(cb, 2, loops).loops) {
@@ -296,7 +276,7 @@ TEST(Foliation, OddPathMeasureMatchesEveryVertexSearch) {
     {
       std::vector<double> F(cb.n_edges);
       for (double& x : F) x = unit(rng) < 0.2 ? 0.0 : unit(rng);
-      const double expected = reference_b(F, rungs);
+      const double expected = every_vertex_odd_walk(cb, F, rungs);
       ASSERT_TRUE(std::isfinite(expected));
       const double measure = odd_path_measure(cb, F, rungs);
       EXPECT_NEAR(measure, expected, 1e-12 * expected);
@@ -309,6 +289,6 @@ TEST(Foliation, OddPathMeasureMatchesEveryVertexSearch) {
   std::vector<int> star;
   for (int k = c.star_begin[7]; k < c.star_begin[8]; ++k) star.push_back(c.star_spoke[k]);
   std::vector<double> ones(c.n_edges, 1.0);
-  EXPECT_TRUE(std::isinf(reference(ones, star)));
+  EXPECT_TRUE(std::isinf(every_vertex_odd_walk(c, ones, star)));
   EXPECT_TRUE(std::isinf(odd_path_measure(c, ones, star)));
 }
