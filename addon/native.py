@@ -14,7 +14,7 @@ origin = ""         # where it was loaded from (shown in the panel and the prefe
 _tried = False      # load() imports once; the panels call it on every redraw
 
 # What the add-on calls; a module without these is reported as incompatible.
-_REQUIRED = ("parameterize", "automatic_loops", "check_mesh", "Error", "InvalidInput",
+_REQUIRED = ("parameterize", "automatic_loops", "automatic_loops_or_fewer", "check_mesh", "Error", "InvalidInput",
              "TopologyError", "SolverError", "Cancelled")
 
 

@@ -462,7 +462,8 @@ class HQD_OT_select_automatic_loops(bpy.types.Operator):
         tri = meshdata.triangulate(arrays)
         si = meshdata.SolverInput(arrays, tri)
         try:
-            found = hqd.automatic_loops(si.vertices, si.triangles, mode=self.auto_mode)
+            # A pants search that gets stuck still selects what it found, to be completed by hand.
+            found, shortfall = hqd.automatic_loops_or_fewer(si.vertices, si.triangles, mode=self.auto_mode)
             loops = meshdata.move_loops_off_diagonals(arrays, tri, si.loops_to_mesh(found))
             mask = meshdata.loop_edge_mask(arrays, loops)
         except (hqd.Error, meshdata.LoopError) as ex:
@@ -478,6 +479,8 @@ class HQD_OT_select_automatic_loops(bpy.types.Operator):
                     % (len(loops), self.auto_mode, int(mask.sum())))
         if revealed:
             self.report({'WARNING'}, "HQD: %d loop edges were hidden and are now shown" % revealed)
+        if shortfall:
+            self.report({'WARNING'}, "HQD: " + shortfall)
         return {'FINISHED'}
 
 

@@ -239,7 +239,10 @@ FoliateRun prepare_foliate(const Args& a) {
   if (loops_arg == "auto" || loops_arg.rfind("auto:", 0) == 0) {
     hqd::AutoLoopOptions o;
     o.mode = hqd::parse_auto_loop_mode(loops_arg == "auto" ? "handles" : loops_arg.substr(5));
-    run.loops = hqd::automatic_loops(run.loaded.mesh, hqd::build_connectivity(run.loaded.mesh), run.loaded.report.genus, o);
+    auto found = hqd::automatic_loops_or_fewer(run.loaded.mesh, hqd::build_connectivity(run.loaded.mesh),
+                                               run.loaded.report.genus, o);
+    run.loops = std::move(found.loops);
+    if (!found.shortfall.empty()) std::cerr << "warning: " << found.shortfall << "\n";
   } else {
     run.loops = hqd::read_loops_file(loops_arg);
   }

@@ -111,14 +111,17 @@ ParameterizeOutput run_parameterize(const MeshSoup& soup, const std::vector<Loop
   return out;
 }
 
-std::vector<std::vector<int>> run_automatic_loops(const MeshSoup& soup, const std::string& mode) {
+FoundLoops run_automatic_loops(const MeshSoup& soup, const std::string& mode, bool allow_fewer) {
   AutoLoopOptions o;
   o.mode = parse_auto_loop_mode(mode);
   validate_soup(soup);
   const LoadedMesh loaded = load_mesh(soup);
-  std::vector<std::vector<int>> out;
-  for (auto& L : automatic_loops(loaded.mesh, build_connectivity(loaded.mesh), loaded.report.genus, o))
-    out.push_back(std::move(L.vertices));
+  const Connectivity c = build_connectivity(loaded.mesh);
+  AutoLoops found = allow_fewer ? automatic_loops_or_fewer(loaded.mesh, c, loaded.report.genus, o)
+                                : AutoLoops{automatic_loops(loaded.mesh, c, loaded.report.genus, o), {}};
+  FoundLoops out;
+  for (auto& L : found.loops) out.cycles.push_back(std::move(L.vertices));
+  out.shortfall = std::move(found.shortfall);
   return out;
 }
 

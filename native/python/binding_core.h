@@ -49,8 +49,13 @@ struct ParameterizeOutput {
 /// validate_soup, load_mesh, parameterize, the report and the UVs in the caller's corner order.
 ParameterizeOutput run_parameterize(const MeshSoup& soup, const std::vector<Loop>& loops, const ParameterizeOptions& o);
 
-/// automatic_loops on the soup (validated and loaded first).
-std::vector<std::vector<int>> run_automatic_loops(const MeshSoup& soup, const std::string& mode);
+/// automatic_loops on the soup (validated and loaded first); with `allow_fewer`,
+/// automatic_loops_or_fewer (a Pants search that gets stuck returns the loops found and says why).
+struct FoundLoops {
+  std::vector<std::vector<int>> cycles;
+  std::string shortfall;
+};
+FoundLoops run_automatic_loops(const MeshSoup& soup, const std::string& mode, bool allow_fewer);
 
 /// The mesh checks as JSON text.
 std::string run_check_mesh(const MeshSoup& soup);

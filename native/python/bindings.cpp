@@ -153,11 +153,15 @@ py::dict parameterize(const py::object& vertices, const py::object& triangles,
   return out;
 }
 
-std::vector<std::vector<int>> automatic_loops(const py::object& vertices, const py::object& triangles,
-                                              const std::string& mode) {
+py::tuple automatic_loops(const py::object& vertices, const py::object& triangles, const std::string& mode,
+                          bool allow_fewer) {
   const hqd::MeshSoup soup = soup_from(vertices, triangles);
-  py::gil_scoped_release nogil;
-  return hqd::binding::run_automatic_loops(soup, mode);
+  hqd::binding::FoundLoops found;
+  {
+    py::gil_scoped_release nogil;
+    found = hqd::binding::run_automatic_loops(soup, mode, allow_fewer);
+  }
+  return py::make_tuple(found.cycles, found.shortfall);
 }
 
 std::string check_mesh(const py::object& vertices, const py::object& triangles) {
@@ -232,7 +236,8 @@ PYBIND11_MODULE(_native, m) {
         py::arg("uncut_edges") = py::none(), py::arg("triangulation") = "auto", py::arg("solver") = "fast", py::arg("progress") = py::none(),
         "Runs the whole method; returns a dict of numpy arrays and the report as JSON text.");
   m.def("automatic_loops", &automatic_loops, py::arg("vertices"), py::arg("triangles"), py::arg("mode") = "handles",
-        "An admissible loop system found automatically: a list of vertex cycles.");
+        py::arg("allow_fewer") = false,
+        "An admissible loop system found automatically: (list of vertex cycles, shortfall text).");
   m.def("check_mesh", &check_mesh, py::arg("vertices"), py::arg("triangles"),
         "The mesh checks (counts, genus, defects) as JSON text.");
   m.def("generate_surface", &generate_surface, py::arg("genus") = 2, py::arg("resolution") = 16,

@@ -193,12 +193,13 @@ int hqd_parameterize(const double* vertices, long long n_vertices, const long lo
 }
 
 int hqd_automatic_loops(const double* vertices, long long n_vertices, const long long* triangles, long long n_triangles,
-                        const char* mode, hqd_result** out, char** error) {
+                        const char* mode, int allow_fewer, hqd_result** out, char** error) {
   return guarded(out, error, [&](hqd_result& res) {
-    const auto loops =
-        hqd::binding::run_automatic_loops(soup_of_arrays(vertices, n_vertices, triangles, n_triangles), mode ? mode : "handles");
+    const auto found = hqd::binding::run_automatic_loops(soup_of_arrays(vertices, n_vertices, triangles, n_triangles),
+                                                         mode ? mode : "handles", allow_fewer != 0);
+    res.json = nlohmann::json{{"shortfall", found.shortfall}}.dump();
     std::vector<long long> all, sizes;
-    for (const auto& L : loops) {
+    for (const auto& L : found.cycles) {
       all.insert(all.end(), L.begin(), L.end());
       sizes.push_back(static_cast<long long>(L.size()));
     }

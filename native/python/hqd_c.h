@@ -49,9 +49,11 @@ HQD_C_API int hqd_parameterize(const double* vertices, long long n_vertices, con
                      const double* weights, long long n_weights, const long long* uncut_edges, long long n_uncut,
                      const char* options_json, hqd_progress_fn progress, void* user, hqd_result** out, char** error);
 
-/* hqd.automatic_loops: arrays "vertices" (all cycles concatenated) and "sizes". */
+/* hqd.automatic_loops: arrays "vertices" (all cycles concatenated) and "sizes"; JSON
+ * {"shortfall": text}.  allow_fewer != 0: a pants search that gets stuck returns the loops found,
+ * with the reason as shortfall (else it is an error). */
 HQD_C_API int hqd_automatic_loops(const double* vertices, long long n_vertices, const long long* triangles, long long n_triangles,
-                        const char* mode, hqd_result** out, char** error);
+                        const char* mode, int allow_fewer, hqd_result** out, char** error);
 
 /* hqd.check_mesh: the JSON text. */
 HQD_C_API int hqd_check_mesh(const double* vertices, long long n_vertices, const long long* triangles, long long n_triangles,

@@ -846,8 +846,10 @@ std::vector<SplitSearch> split_searches(const Connectivity& c, const std::vector
 
 // A splitting search left with a piece it cannot split, and how many loops it had by then.
 struct PantsStuck : TopologyError {
-  PantsStuck(const std::string& what, int loops_found) : TopologyError(what), found(loops_found) {}
-  int found;
+  PantsStuck(const std::string& what, std::string why, std::vector<Loop> found)
+      : TopologyError(what), reason(std::move(why)), loops(std::move(found)) {}
+  std::string reason;       // "found only k of n pants loops: ..."
+  std::vector<Loop> loops;  // the admissible system found so far
 };
 
 // Splits of the one planar piece that g jointly non-separating loops leave (a sphere with 2g
@@ -934,9 +936,9 @@ std::vector<Loop> split_to_pants(const TriMesh& mesh, const Connectivity& c, int
         which = ": no splitting loop fits between loops " + list(piece_loops);
         if (!glued.empty()) which += " (loops " + list(glued) + " lie too close together for a loop to pass between them)";
       }
-      throw PantsStuck("found only " + std::to_string(loops.size()) + " of " + std::to_string(3 * genus - 3) +
-                           " pants loops" + which + "; give loops by hand",
-                       static_cast<int>(loops.size()));
+      const std::string reason =
+          "found only " + std::to_string(loops.size()) + " of " + std::to_string(3 * genus - 3) + " pants loops" + which;
+      throw PantsStuck(reason + "; give loops by hand", reason, std::move(loops));
     }
     loops.push_back({std::move(best), o.weight});
   }
@@ -944,40 +946,53 @@ std::vector<Loop> split_to_pants(const TriMesh& mesh, const Connectivity& c, int
 }
 
 // Handle loops, then splits.  Where the shortest handles crowd (rings touching, so that some
-// piece is left with no split), again from spaced handles, keeping room for the splits; the
-// error names the attempt that got further.
-std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
+// piece is left with no split), again from spaced handles, keeping room for the splits.  If both
+// attempts get stuck, the one that found more loops counts: with `shortfall`, its loops are
+// returned and the reason is stored there; without, its error is thrown.
+std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
+                              std::string* shortfall) {
   auto handles = handle_loops(mesh, c, genus, o);
   if (genus == 1) return handles;
+  auto give_up = [&](const TopologyError& e) -> std::vector<Loop> {
+    const auto* stuck = dynamic_cast<const PantsStuck*>(&e);
+    if (!stuck) throw e;
+    if (!shortfall) throw *stuck;
+    *shortfall = stuck->reason + "; continuing with those " + std::to_string(stuck->loops.size()) +
+                 " (add the others by hand for a full system)";
+    return stuck->loops;
+  };
   try {
     return split_to_pants(mesh, c, genus, o, std::move(handles), false);
-  } catch (const TopologyError& first) {
+  } catch (const PantsStuck& first) {
     auto spaced = spaced_handle_loops(mesh, c, genus, o);
-    if (static_cast<int>(spaced.size()) < genus) throw;
+    if (static_cast<int>(spaced.size()) < genus) return give_up(first);
     try {
       return split_to_pants(mesh, c, genus, o, std::move(spaced), true);
-    } catch (const TopologyError& second) {
-      // Keep the error of the attempt that found more loops.
-      auto found = [](const TopologyError& e) {
-        const auto* stuck = dynamic_cast<const PantsStuck*>(&e);
-        return stuck ? stuck->found : 0;
-      };
-      if (found(second) > found(first)) throw;
-      throw first;
+    } catch (const PantsStuck& second) {
+      return give_up(second.loops.size() > first.loops.size() ? second : first);
     }
   }
+}
+
+AutoLoops find_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o, bool partial) {
+  if (genus < 1) throw TopologyError("automatic loops need genus >= 1");
+  AutoLoops out;
+  switch (o.mode) {
+    case AutoLoopMode::Handles: out.loops = handle_loops(mesh, c, genus, o); break;
+    case AutoLoopMode::Tunnels: out.loops = tunnel_loops(mesh, c, genus, o); break;
+    case AutoLoopMode::Pants: out.loops = pants_loops(mesh, c, genus, o, partial ? &out.shortfall : nullptr); break;
+  }
+  return out;
 }
 
 }  // namespace
 
 std::vector<Loop> automatic_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
-  if (genus < 1) throw TopologyError("automatic loops need genus >= 1");
-  switch (o.mode) {
-    case AutoLoopMode::Handles: return handle_loops(mesh, c, genus, o);
-    case AutoLoopMode::Tunnels: return tunnel_loops(mesh, c, genus, o);
-    case AutoLoopMode::Pants: return pants_loops(mesh, c, genus, o);
-  }
-  throw InvalidInput("unknown loop mode");
+  return find_loops(mesh, c, genus, o, false).loops;
+}
+
+AutoLoops automatic_loops_or_fewer(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o) {
+  return find_loops(mesh, c, genus, o, true);
 }
 
 AutoLoopMode parse_auto_loop_mode(const std::string& name) {

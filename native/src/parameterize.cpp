@@ -27,9 +27,12 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   const auto t0 = std::chrono::steady_clock::now();
   ParameterizeResult r;
   r.mesh_report = report;
+  std::string shortfall;
   if (loops.empty()) {
     announce(opts, "loops", 0.0);
-    r.loops = automatic_loops(mesh, build_connectivity(mesh), report.genus, opts.auto_loops);
+    AutoLoops found = automatic_loops_or_fewer(mesh, build_connectivity(mesh), report.genus, opts.auto_loops);
+    r.loops = std::move(found.loops);
+    shortfall = std::move(found.shortfall);
     r.automatic_loops = true;
   } else {
     r.loops = loops;
@@ -43,6 +46,7 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   }
   r.foliation = foliate(mesh, report, r.loops, opts.foliate);
   r.warnings = r.foliation.warnings;
+  if (!shortfall.empty()) r.warnings.insert(r.warnings.begin(), shortfall);
   // With flips, the natural coordinates are computed where the foliation lives (the intrinsic
   // triangulation) and written back onto the input's faces (uv_transfer.h).
   const FoliateResult& fr = r.foliation;

@@ -231,3 +231,43 @@ TEST(AutoLoops, DISABLED_CrowdedSharedMeshesComplete) {
   }
   if (found == 0) GTEST_SKIP() << "shared meshes not present";
 }
+
+// Where the pants search gets stuck (wheel_28k's coarse hub: 25 of 30), automatic_loops refuses
+// and automatic_loops_or_fewer returns the loops found: an admissible system that still
+// contains the g jointly non-separating handle loops, every piece planar, with the reason.  Where
+// the search completes, both give the same loops and no shortfall.
+TEST(AutoLoops, StuckPantsGiveTheLoopsFound) {
+  AutoLoopOptions o;
+  o.mode = AutoLoopMode::Pants;
+  {
+    const auto L = test::load_tri_mesh(generate_surface({3, 12}));
+    const auto c = build_connectivity(L.mesh);
+    const auto strict = automatic_loops(L.mesh, c, 3, o);
+    const auto lenient = automatic_loops_or_fewer(L.mesh, c, 3, o);
+    EXPECT_TRUE(lenient.shortfall.empty()) << lenient.shortfall;
+    ASSERT_EQ(lenient.loops.size(), strict.size());
+    for (size_t i = 0; i < strict.size(); ++i) EXPECT_EQ(lenient.loops[i].vertices, strict[i].vertices);
+  }
+  const auto path = test::shared_mesh("wheel_28k.off");
+  if (!path) GTEST_SKIP() << "shared meshes not present";
+  const auto m = load_mesh(*path);
+  const auto c = build_connectivity(m.mesh);
+  const int g = m.report.genus;
+  try {
+    automatic_loops(m.mesh, c, g, o);
+    ADD_FAILURE() << "wheel_28k's pants search completes now: turn this test to another stuck mesh";
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("give loops by hand"), std::string::npos) << e.what();
+  }
+  const auto found = automatic_loops_or_fewer(m.mesh, c, g, o);
+  const int n = static_cast<int>(found.loops.size());
+  EXPECT_GE(n, g);
+  EXPECT_LT(n, 3 * g - 3);
+  EXPECT_NE(found.shortfall.find("found only " + std::to_string(n) + " of " + std::to_string(3 * g - 3)), std::string::npos)
+      << found.shortfall;
+  EXPECT_NE(found.shortfall.find("continuing with those " + std::to_string(n)), std::string::npos) << found.shortfall;
+  EXPECT_NO_THROW(initial_foliation(c, g, found.loops));
+  std::vector<Loop> handles(found.loops.begin(), found.loops.begin() + g);
+  EXPECT_EQ(cut_pieces(c, handles).size(), 1u) << "the first g loops are the handle loops";
+  for (const auto& p : cut_pieces(c, found.loops)) EXPECT_EQ(p.genus, 0);
+}

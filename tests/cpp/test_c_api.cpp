@@ -90,7 +90,7 @@ TEST(CApi, VersionAndBadArguments) {
   Owned octa;
   const double ov[18] = {1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1};
   const long long ot[24] = {0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5};
-  const auto g0 = failure(hqd_automatic_loops(ov, 6, ot, 8, "handles", &octa.r, &err), err);
+  const auto g0 = failure(hqd_automatic_loops(ov, 6, ot, 8, "handles", 0, &octa.r, &err), err);
   EXPECT_EQ(g0.first, HQD_TOPOLOGY_ERROR) << g0.second;
   EXPECT_NE(g0.second.find("genus"), std::string::npos) << g0.second;
 }
@@ -102,7 +102,7 @@ TEST(CApi, ParameterizesGenusTwoWithProgressAndCancel) {
   const Mesh m = mesh_of(surface.r);
   const long long nv = static_cast<long long>(m.v.size() / 3), nt = static_cast<long long>(m.t.size() / 3);
   Owned loops;
-  ASSERT_EQ(hqd_automatic_loops(m.v.data(), nv, m.t.data(), nt, "handles", &loops.r, &err), HQD_OK);
+  ASSERT_EQ(hqd_automatic_loops(m.v.data(), nv, m.t.data(), nt, "handles", 0, &loops.r, &err), HQD_OK);
   const void *lv = nullptr, *ls = nullptr;
   long long rows = 0, cols = 0, n_loops = 0;
   int is_int = 0;

@@ -67,6 +67,17 @@ def test_result_math(genus2, genus2_result):
     assert int((signed < 0).sum()) == r.report["uv"]["flipped_faces"] < 0.01 * len(F)
 
 
+def test_automatic_loops_or_fewer_on_a_complete_system(genus2):
+    """Where the search completes, the lenient call gives the same loops and no shortfall (the
+    stuck case, wheel_28k, is AutoLoops.StuckPantsGiveTheLoopsFound in C++)."""
+    V, F, _ = genus2
+    for mode in ("handles", "pants"):
+        loops, shortfall = hqd.automatic_loops_or_fewer(V, F, mode)
+        assert shortfall == "" and loops == hqd.automatic_loops(V, F, mode)
+    with pytest.raises(hqd.InvalidInput, match="loop mode must be"):
+        hqd.automatic_loops_or_fewer(V, F, "pant")
+
+
 def test_matches_the_command_line_tool(tmp_path, cli):
     """The binding adds nothing: the CLI on the same mesh and loops writes the same UVs and zeros."""
     V, F = hqd.generate_surface(2, 12)
@@ -320,6 +331,7 @@ def test_both_bindings_give_the_same_result(genus2):
     cb = importlib.import_module("hqd._cnative")
     V, F, loops = genus2
     assert pb.automatic_loops(V, F, "pants") == cb.automatic_loops(V, F, "pants")
+    assert pb.automatic_loops(V, F, "pants", True) == cb.automatic_loops(V, F, "pants", True)
     # Inputs that need converting first: float32, int32, Fortran order, lists.
     for v, f in ((V.astype(np.float32), F.astype(np.int32)), (np.asfortranarray(V), np.asfortranarray(F)),
                  (V.tolist(), F.tolist())):

@@ -66,6 +66,18 @@ struct AutoLoopOptions {
 ///        were found whose sides are not glued) or in wheel_28k's coarse hub (25 of 30).
 std::vector<Loop> automatic_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& opts = {});
 
+/// What automatic_loops_or_fewer found.
+struct AutoLoops {
+  std::vector<Loop> loops;
+  std::string shortfall;  ///< empty, or (Pants) a warning: "found only k of 3g - 3 pants loops", why, and "continuing with those k"
+};
+
+/// automatic_loops, except that where Pants gets stuck it returns the loops found so far (at
+/// least the g handle loops; an admissible system, fewer than 3g - 3) with the reason in
+/// `shortfall`, so a parameterization can still be made from them and the user can add the
+/// missing ones.  Other failures throw as in automatic_loops.
+AutoLoops automatic_loops_or_fewer(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& opts = {});
+
 /// Up to `how_many` distinct admissible loop sets of 1 .. 3g - 3 loops (cycling through the
 /// sizes), from candidate_loops taken in shuffled orders (deterministic for a given seed).  The
 /// i-th loop of a set gets weight 1 + 0.5 i.  For tests and benchmarks over many configurations.

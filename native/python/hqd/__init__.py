@@ -53,7 +53,7 @@ SolverError, TopologyError = _native.SolverError, _native.TopologyError
 
 __all__ = [
     "Error", "InvalidInput", "TopologyError", "SolverError", "Cancelled",
-    "Result", "BACKEND", "parameterize", "automatic_loops", "check_mesh", "generate_surface", "make_torus",
+    "Result", "BACKEND", "parameterize", "automatic_loops", "automatic_loops_or_fewer", "check_mesh", "generate_surface", "make_torus",
 ]
 __version__ = getattr(_native, "__version__", "0")
 
@@ -142,7 +142,16 @@ def parameterize(
 
 def automatic_loops(vertices, triangles, mode: str = "handles") -> List[List[int]]:
     """An admissible loop system found automatically ("handles", "tunnels" or "pants"), as vertex cycles."""
-    return [list(c) for c in _native.automatic_loops(vertices, triangles, mode)]
+    cycles, _ = _native.automatic_loops(vertices, triangles, mode, False)
+    return [list(c) for c in cycles]
+
+
+def automatic_loops_or_fewer(vertices, triangles, mode: str = "handles") -> Tuple[List[List[int]], str]:
+    """automatic_loops, except that where the pants search gets stuck (loops too crowded for a
+    splitting loop to pass) it returns the admissible loops found so far, fewer than 3g - 3, and a
+    warning saying so; the warning is "" when the system is complete."""
+    cycles, shortfall = _native.automatic_loops(vertices, triangles, mode, True)
+    return [list(c) for c in cycles], shortfall
 
 
 def check_mesh(vertices, triangles) -> dict:

@@ -61,7 +61,7 @@ def _load():
     lib.hqd_parameterize.argtypes = mesh + [
         ctypes.c_void_p, ctypes.c_void_p, ctypes.c_longlong, ctypes.c_void_p, ctypes.c_longlong,
         ctypes.c_void_p, ctypes.c_longlong, ctypes.c_char_p, _Progress, ctypes.c_void_p, out, err]
-    lib.hqd_automatic_loops.argtypes = mesh + [ctypes.c_char_p, out, err]
+    lib.hqd_automatic_loops.argtypes = mesh + [ctypes.c_char_p, ctypes.c_int, out, err]
     lib.hqd_check_mesh.argtypes = mesh + [out, err]
     lib.hqd_generate_surface.argtypes = [ctypes.c_int, ctypes.c_int, out, err]
     lib.hqd_make_torus.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_double, ctypes.c_double, out, err]
@@ -275,20 +275,21 @@ def parameterize(vertices, triangles, loops=None, weights=None, *, auto_mode="ha
     return out
 
 
-def automatic_loops(vertices, triangles, mode="handles"):
+def automatic_loops(vertices, triangles, mode="handles", allow_fewer=False):
     arrays, mesh = _mesh(vertices, triangles)
     mode = _str("mode", mode)
     if "\0" in mode:
         raise InvalidInput("loop mode must be handles, tunnels or pants, got '%s'" % mode)
-    with _Result(_lib.hqd_automatic_loops, *mesh, mode.encode()) as r:
+    with _Result(_lib.hqd_automatic_loops, *mesh, mode.encode(), int(bool(allow_fewer))) as r:
         flat = r.array("vertices", (-1,)).tolist()
         sizes = r.array("sizes", (-1,)).tolist()
+        shortfall = r.json()["shortfall"]
     del arrays
     out, at = [], 0
     for n in sizes:
         out.append(flat[at:at + n])
         at += n
-    return out
+    return out, shortfall
 
 
 def check_mesh(vertices, triangles):
