@@ -133,7 +133,7 @@ std::vector<Loop> greedy_admissible(const Connectivity& c, int genus, const std:
     if (static_cast<int>(kept.size()) >= count) break;
     kept.push_back({candidates[i], weight});
     try {
-      initial_foliation(c, genus, kept);
+      initial_foliation(c, genus, kept, {false});
     } catch (const Error&) {
       kept.pop_back();
     }
@@ -202,7 +202,7 @@ bool add_shortest_generator(const TriMesh& mesh, const Connectivity& c, int genu
     kept.push_back({cand[i], o.weight});
     bool added = false;
     try {
-      initial_foliation(c, genus, kept);
+      initial_foliation(c, genus, kept, {false});
       added = jointly_non_separating(c, kept);
     } catch (const Error&) {
     }
@@ -263,7 +263,7 @@ std::vector<Loop> handle_loops_from(const TriMesh& mesh, const Connectivity& c, 
     kept.push_back({cand[i], o.weight});
     bool ok = true;
     try {
-      initial_foliation(c, genus, kept);
+      initial_foliation(c, genus, kept, {false});
       ok = jointly_non_separating(c, kept);
     } catch (const Error&) {
       ok = false;
@@ -332,7 +332,7 @@ std::vector<Loop> tunnel_loops(const TriMesh& mesh, const Connectivity& c, int g
       auto tunnels = tunnel_loops_for(mesh, c, genus, o, handles, spacing);
       if (tunnels.empty()) continue;
       try {
-        initial_foliation(c, genus, tunnels);
+        initial_foliation(c, genus, tunnels, {false});
         if (jointly_non_separating(c, tunnels)) return tunnels;
       } catch (const Error&) {
       }
@@ -343,7 +343,7 @@ std::vector<Loop> tunnel_loops(const TriMesh& mesh, const Connectivity& c, int g
 
 std::vector<Loop> tunnel_loops_for(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
                                    const std::vector<Loop>& handles, int spacing) {
-  const auto prepared = initial_foliation(c, genus, handles).loops;
+  const auto prepared = initial_foliation(c, genus, handles, {false}).loops;
   const auto len = edge_lengths(mesh, c);
   // Earlier tunnels (and their rings or strips) can wall off a later handle's way across where
   // the mesh leaves few vertices between the handles.  A handle whose tunnel is walled off is
@@ -393,7 +393,7 @@ std::vector<Loop> tunnel_loops_for(const TriMesh& mesh, const Connectivity& c, i
           if (j == i) break;
         }
         try {
-          const auto prepared_found = initial_foliation(c, genus, found);
+          const auto prepared_found = initial_foliation(c, genus, found, {false});
           for (int f : prepared_found.loops.back().strip_faces)
             for (int v : c.face_vertices[f]) used[v] = 1;
         } catch (const Error&) {
@@ -429,7 +429,7 @@ struct CutView {
 // \pre the loops are admissible (initial_foliation succeeds).
 CutView cut_view(const Connectivity& c, int genus, const std::vector<Loop>& loops) {
   CutView cut;
-  for (const auto& P : initial_foliation(c, genus, loops).loops) cut.strip_side.push_back(P.side);
+  for (const auto& P : initial_foliation(c, genus, loops, {false}).loops) cut.strip_side.push_back(P.side);
   cut.pieces = cut_pieces(c, loops);
   const int n = static_cast<int>(loops.size());
   std::vector<int> side_piece(2 * n, -1);

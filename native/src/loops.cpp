@@ -181,7 +181,8 @@ std::vector<CutPiece> cut_pieces(const Connectivity& c, const std::vector<Loop>&
   return out;
 }
 
-InitialFoliation initial_foliation(const Connectivity& c, int genus, const std::vector<Loop>& loops) {
+InitialFoliation initial_foliation(const Connectivity& c, int genus, const std::vector<Loop>& loops,
+                                   const InitialFoliationOptions& opts) {
   validate_loops(c, genus, loops);
   InitialFoliation out;
   out.values.assign(c.n_edges, 0.0);
@@ -192,10 +193,23 @@ InitialFoliation initial_foliation(const Connectivity& c, int genus, const std::
     for (int k = 0; k < n; ++k) is_loop_edge[c.edge_between(L.vertices[k], L.vertices[(k + 1) % n])] = 1;
   }
 
+  // Each loop's strip is tried on its left, then its right side; a strip sharing no face with
+  // the strips before it is preferred, then one that overlaps them.  Overlapping strips add up
+  // (loops.h).  Every face must stay closed: one where three loops' strips meet, cutting its
+  // three corners, would start as a zero.
+  double wmax = 0.0;
+  for (const auto& L : loops) wmax = std::max(wmax, L.weight);
+  const double tol = 1e-12 * wmax;
+  auto closed = [&](int f) {
+    double x[3];
+    for (int k = 0; k < 3; ++k) x[k] = out.values[c.face_edges[f][k]];
+    std::sort(x, x + 3);
+    return std::abs(x[2] - x[1] - x[0]) <= tol;
+  };
   for (size_t i = 0; i < loops.size(); ++i) {
     const auto& L = loops[i];
     const int n = static_cast<int>(L.vertices.size());
-    bool done = false;
+    std::vector<PreparedLoop> simple;  // the simple strips, left then right
     for (Side side : {Side::Left, Side::Right}) {
       std::vector<int> vs = L.vertices;
       if (side == Side::Right) std::reverse(vs.begin(), vs.end());
@@ -209,15 +223,13 @@ InitialFoliation initial_foliation(const Connectivity& c, int genus, const std::
         P.strip_faces.insert(P.strip_faces.end(), fan.faces.begin(), fan.faces.end() - 1);
         P.rungs.insert(P.rungs.end(), fan.rungs.begin(), fan.rungs.end());
       }
-      // A simple strip: distinct faces not used by another loop, rungs distinct and off every loop.
-      bool ok = true;
+      // A simple strip: distinct faces, rungs distinct and off every loop.
       std::vector<int> faces = P.strip_faces, rungs = P.rungs;
       std::sort(faces.begin(), faces.end());
       std::sort(rungs.begin(), rungs.end());
-      ok = std::adjacent_find(faces.begin(), faces.end()) == faces.end() &&
-           std::adjacent_find(rungs.begin(), rungs.end()) == rungs.end();
-      for (int f : faces) ok = ok && !face_used[f];
-      for (int e : rungs) ok = ok && !is_loop_edge[e] && out.values[e] == 0.0;
+      bool ok = std::adjacent_find(faces.begin(), faces.end()) == faces.end() &&
+                std::adjacent_find(rungs.begin(), rungs.end()) == rungs.end();
+      for (int e : rungs) ok = ok && !is_loop_edge[e];
       if (ok) {
         // Every strip face must be (w, w, 0): two of its edges rungs, the third not.
         std::vector<char> rung(c.n_edges, 0);
@@ -231,16 +243,35 @@ InitialFoliation initial_foliation(const Connectivity& c, int genus, const std::
         for (int e : rungs)
           for (int f : c.edge_faces[e]) ok = ok && std::binary_search(faces.begin(), faces.end(), f);
       }
-      if (!ok) continue;
-      for (int f : faces) face_used[f] = 1;
-      for (int e : rungs) out.values[e] = L.weight;
-      out.loops.push_back(std::move(P));
-      done = true;
-      break;
+      if (ok) simple.push_back(std::move(P));
+    }
+    auto overlaps = [&](const PreparedLoop& P) {
+      return std::any_of(P.strip_faces.begin(), P.strip_faces.end(), [&](int f) { return face_used[f] != 0; });
+    };
+    std::stable_sort(simple.begin(), simple.end(),
+                     [&](const PreparedLoop& a, const PreparedLoop& b) { return !overlaps(a) && overlaps(b); });
+    const bool any_simple = !simple.empty();
+    if (!opts.overlapping_strips) simple.erase(std::remove_if(simple.begin(), simple.end(), overlaps), simple.end());
+    bool done = false;
+    for (auto& P : simple) {
+      std::vector<double> before;
+      for (int e : P.rungs) before.push_back(out.values[e]), out.values[e] += L.weight;
+      if (std::all_of(P.strip_faces.begin(), P.strip_faces.end(), closed)) {
+        for (int f : P.strip_faces) face_used[f] = 1;
+        out.loops.push_back(std::move(P));
+        done = true;
+        break;
+      }
+      for (size_t k = 0; k < P.rungs.size(); ++k) out.values[P.rungs[k]] = before[k];
     }
     if (!done)
-      throw TopologyError(loop_name(i) + ": no simple triangle strip on either side (the loop comes back within one "
-                          "triangle of itself or of another loop); move it one ring away");
+      throw TopologyError(loop_name(i) +
+                          (!any_simple ? ": no simple triangle strip on either side (the loop comes back within one "
+                                         "triangle of itself); move it one ring away"
+                           : !opts.overlapping_strips
+                               ? ": its triangle strip on either side would share triangles with another loop's"
+                               : ": its triangle strip on either side would meet two other loops' strips in one "
+                                 "triangle; move it one ring away"));
   }
   return out;
 }

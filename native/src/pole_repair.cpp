@@ -381,4 +381,12 @@ ClassFloors class_floors(const Connectivity& c, const std::vector<double>& F0, d
   return out;
 }
 
+ClassFloors class_floors(const Connectivity& c, const std::vector<double>& F0,
+                         const std::vector<std::vector<int>>& loop_odd_edges) {
+  ClassFloors out;
+  out.odd_edges = loop_odd_edges;
+  for (const auto& odd : out.odd_edges) out.floor.push_back(odd_path_measure(c, F0, odd));
+  return out;
+}
+
 }  // namespace hqd

@@ -3,6 +3,7 @@
 
 #include "hqd/errors.h"
 #include "hqd/generate.h"
+#include "hqd/pole_repair.h"
 
 using namespace hqd;
 
@@ -135,4 +136,62 @@ TEST(Loops, StripFallsBackToTheOtherSide) {
   std::sort(fb.begin(), fb.end());
   EXPECT_EQ(fa, fb);  // both use the one simple side
   EXPECT_EQ(classify(t.c, a.values, 1e-12).invalid_faces, 0);
+}
+
+// Disjoint loops whose strips share triangles (no side of the second loop keeps clear of the
+// first's strip): F(0) is the sum of the two strips' values, every face still closed, each loop's
+// class-test measure its own weight, and the diffusion from it pole-free with zeros of index
+// 4 - 4g and no measure below its weight.  The automatic searches, which keep room between loops, still
+// refuse such a pair (overlapping_strips off).
+TEST(Loops, StripsThatShareTrianglesAddUp) {
+  const int g = 2;
+  const TriMesh mesh = generate_surface({g, 10});
+  const Connectivity c = build_connectivity(mesh);
+  const auto candidates = candidate_loops(mesh, c);
+  std::vector<Loop> loops;
+  for (size_t i = 0; i < candidates.size() && loops.empty(); ++i)
+    for (size_t j = i + 1; j < candidates.size() && loops.empty(); ++j) {
+      std::vector<Loop> pair{{candidates[i], 1.0}, {candidates[j], 1.5}};
+      try {
+        validate_loops(c, g, pair);
+        initial_foliation(c, g, pair, {false});
+      } catch (const TopologyError& e) {
+        if (std::string(e.what()).find("share triangles with another loop's") != std::string::npos) loops = pair;
+      }
+    }
+  ASSERT_FALSE(loops.empty()) << "no candidate pair needs overlapping strips: the test needs a new case";
+
+  const InitialFoliation init = initial_foliation(c, g, loops);
+  ASSERT_EQ(init.loops.size(), 2u);
+  std::vector<int> strips(c.n_faces, 0);
+  for (const auto& P : init.loops)
+    for (int f : P.strip_faces) ++strips[f];
+  EXPECT_GT(std::count(strips.begin(), strips.end(), 2), 0);
+  std::vector<double> sum(c.n_edges, 0.0);
+  for (const auto& P : init.loops)
+    for (int e : P.rungs) sum[e] += P.weight;
+  EXPECT_EQ(init.values, sum);
+  for (int f = 0; f < c.n_faces; ++f) {
+    double x[3];
+    for (int k = 0; k < 3; ++k) x[k] = init.values[c.face_edges[f][k]];
+    std::sort(x, x + 3);
+    EXPECT_NEAR(x[2], x[0] + x[1], 1e-12) << "face " << f << " is not closed";
+  }
+  for (const auto& P : init.loops) EXPECT_NEAR(odd_path_measure(c, init.values, P.rungs), P.weight, 1e-12);
+  // F(0) alone cannot tell the two loops' rungs apart: the class test needs them given.
+  EXPECT_EQ(class_floors(c, init.values, 1e-12).odd_edges.size(), 1u);
+
+  const LoadedMesh m = test::load_tri_mesh(mesh);
+  FoliateOptions fo;
+  fo.diffusion.tolerance = 1e-7;
+  const auto r = foliate(m.mesh, m.report, loops, fo);
+  EXPECT_TRUE(r.diffusion.converged);
+  EXPECT_TRUE(r.singularities.poles.empty()) << r.singularities.poles.size() << " poles";
+  int zero_index = 0;
+  for (const auto& z : r.singularities.zeros) zero_index += z.index;
+  EXPECT_EQ(zero_index, 4 - 4 * g);
+  // Each measure may rise above its weight (an edge path cannot follow the curve that realizes
+  // it) but not fall below it.
+  for (const auto& P : r.loops)
+    EXPECT_GE(odd_path_measure(r.conn, r.diffusion.values, P.rungs), P.weight * (1 - 1e-7)) << "the class changed";
 }

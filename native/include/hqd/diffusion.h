@@ -108,6 +108,10 @@ struct DiffusionOptions {
   /// solver turns it on for its own Whitehead moves (FastDiffusionOptions::absorb_stuck_poles).
   bool absorb_stuck_poles = false;
   bool keep_stage_values = false;   ///< keep F after stages 1 and 2 (tests, figures)
+  /// Solver Fast: per loop, the edges its dual curve crosses an odd number of times, for the
+  /// pole repair's class test (pole_repair.h); foliate() fills it.  Empty: read off F(0), which is
+  /// right only while no two loops' strips share a triangle.
+  std::vector<std::vector<int>> loop_odd_edges;
   ProgressCallback progress;        ///< optional
 };
 

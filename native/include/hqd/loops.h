@@ -65,9 +65,22 @@ struct CutPiece {
 /// \pre each loop is closed, simple and joined by edges, and the loops are disjoint.
 std::vector<CutPiece> cut_pieces(const Connectivity& conn, const std::vector<Loop>& loops);
 
-/// validate_loops, then the strips and F(0).  Each loop's strip is tried on its left, then on
-/// its right side.  \throw TopologyError if neither side gives a simple strip disjoint from the
-/// other loops' strips.
-InitialFoliation initial_foliation(const Connectivity& conn, int genus, const std::vector<Loop>& loops);
+struct InitialFoliationOptions {
+  /// Strips of different loops may share triangles (their values add up).  Off: each strip must
+  /// be disjoint from the others, as the automatic loop searches require to keep room.
+  bool overlapping_strips = true;
+};
+
+/// validate_loops, then the strips and F(0) (ALGORITHM.md Sec. 2).  Each loop's strip is tried on
+/// its left, then on its right side; a side whose strip shares no triangle with the earlier
+/// loops' strips comes first.  Strips may share triangles: the loops are disjoint, so their dual
+/// curves (each runs through its strip and can be drawn as close to its loop as wanted) are too,
+/// and F(0) of the union is the sum of the loops' F(0).  Every face must end closed: a triangle whose three
+/// corners are cut by three loops would start as a zero, and is refused.
+/// \throw TopologyError if neither side of a loop gives a simple strip (one that does not come
+/// back within one triangle of itself), or every simple one would leave such a triangle (or,
+/// without overlapping_strips, shares a triangle with another strip).
+InitialFoliation initial_foliation(const Connectivity& conn, int genus, const std::vector<Loop>& loops,
+                                   const InitialFoliationOptions& opts = {});
 
 }  // namespace hqd

@@ -87,5 +87,10 @@ struct ClassFloors {
              const std::vector<int>* loops = nullptr, std::vector<int>* failed = nullptr) const;
 };
 ClassFloors class_floors(const Connectivity& c, const std::vector<double>& F0, double tau);
+/// The same with each loop's odd set given: the edges its dual curve crosses an odd number of
+/// times (its rungs on the input).  Needed where strips share triangles (loops.h): F(0) alone
+/// then joins their rungs into one set, and an edge shared by two loops' rungs is crossed twice.
+ClassFloors class_floors(const Connectivity& c, const std::vector<double>& F0,
+                         const std::vector<std::vector<int>>& loop_odd_edges);
 
 }  // namespace hqd
