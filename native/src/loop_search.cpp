@@ -427,9 +427,9 @@ struct CutView {
 };
 
 // \pre the loops are admissible (initial_foliation succeeds).
-CutView cut_view(const Connectivity& c, int genus, const std::vector<Loop>& loops) {
+CutView cut_view(const Connectivity& c, int genus, const std::vector<Loop>& loops, bool overlap = false) {
   CutView cut;
-  for (const auto& P : initial_foliation(c, genus, loops, {false}).loops) cut.strip_side.push_back(P.side);
+  for (const auto& P : initial_foliation(c, genus, loops, {overlap}).loops) cut.strip_side.push_back(P.side);
   cut.pieces = cut_pieces(c, loops);
   const int n = static_cast<int>(loops.size());
   std::vector<int> side_piece(2 * n, -1);
@@ -858,12 +858,14 @@ struct PantsStuck : TopologyError {
 // so far).  Fallbacks, in order, when a piece has no split: rerouted cuffs, then loops at
 // spacing 1.  With `roomy`, every search is run to the end and the split kept is the one that
 // leaves the fewest boundaries glued in the new pieces (then the shortest), new pieces must stay
-// finishable, and loops next to strips (spacing -1, -2) are a last fallback.
+// finishable, and loops next to strips (spacing -1, -2) are a further fallback.  Last, in both,
+// loops at spacing 0, whose strips may share triangles with others' (seahorse_50k: 16 -> 18 of 21).
 std::vector<Loop> split_to_pants(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& o,
                                  std::vector<Loop> loops, bool roomy) {
   const auto len = edge_lengths(mesh, c);
+  bool overlapped = false;  // a loop's strip shares triangles with another's: cut views must allow it
   while (static_cast<int>(loops.size()) < 3 * genus - 3) {
-    const CutView cut = cut_view(c, genus, loops);
+    const CutView cut = cut_view(c, genus, loops, overlapped);
     int piece = -1;
     for (int p = 0; p < static_cast<int>(cut.pieces.size()) && piece < 0; ++p)
       if (cut.pieces[p].genus == 0 && cut.pieces[p].boundaries.size() > 3) piece = p;
@@ -887,7 +889,7 @@ std::vector<Loop> split_to_pants(const TriMesh& mesh, const Connectivity& c, int
         const double length = loop_length(mesh, cycle);
         loops.push_back({cycle, o.weight});
         try {
-          const CutView next = cut_view(c, genus, loops);
+          const CutView next = cut_view(c, genus, loops, overlapped);
           bool ok = true;
           std::pair<int, int> glue{0, 0};  // boundaries glued to others in the new pieces, at spacing 1, 2
           for (int p = 0; p < static_cast<int>(next.pieces.size()); ++p)
@@ -916,11 +918,34 @@ std::vector<Loop> split_to_pants(const TriMesh& mesh, const Connectivity& c, int
       }
     }
     if (best.empty()) best = std::move(fallback);
+    // Stuck at every spacing that keeps strips clear: a loop off the others' vertices only, its
+    // strip sharing triangles with theirs if need be (loops.h), the shortest that fits.
+    for (int attempt = 0; attempt < 2 && piece >= 0 && best.empty(); ++attempt) {
+      auto searches = split_searches(c, len, cut, piece, 0, attempt == 1);
+      std::stable_sort(searches.begin(), searches.end(), [](const SplitSearch& a, const SplitSearch& b) {
+        return a.bound.length < b.bound.length;
+      });
+      double best_length = std::numeric_limits<double>::infinity();
+      for (const auto& s : searches) {
+        if (s.bound.length >= best_length) break;
+        auto cycle = split_walk(c, len, s, best_length);
+        if (cycle.empty()) continue;
+        loops.push_back({cycle, o.weight});
+        try {
+          cut_view(c, genus, loops, true);
+          best_length = loop_length(mesh, cycle);
+          best = std::move(cycle);
+        } catch (const Error&) {
+        }
+        loops.pop_back();
+      }
+      if (!best.empty()) overlapped = true;
+    }
     if (best.empty()) {
       // Name the loops of the piece that is left, and those glued together among them.
       std::string which;
       if (piece >= 0) {
-        const PieceView pv = piece_view(c, cut, piece, 1);
+        const PieceView pv = piece_view(c, cut, piece, 0);  // every spacing was tried
         const int g = static_cast<int>(std::max_element(pv.weight.begin(), pv.weight.end()) - pv.weight.begin());
         std::set<int> piece_loops, glued;
         const auto& bnd = cut.pieces[piece].boundaries;

@@ -160,7 +160,7 @@ TEST(AutoLoops, LargeSharedMeshesDiffuse) {
 // diffusion from them on the genus 2-4 meshes up to 15k vertices (3holes_15k: its pants end with
 // 2 poles unless the pole repair of pole_repair.h collapses them).  At genus 1 pants are the
 // handle loop (diffused in SharedMeshes).  Known gaps:
-// seahorse_50k (16 of 21 loops) and wheel_28k (25 of 30, from spaced handles): their loops crowd
+// seahorse_50k (18 of 21 loops) and wheel_28k (25 of 30, from spaced handles): their loops crowd
 // (a cluster of three tiny handles; a coarse hub whose walls are one triangle row), so some
 // piece keeps >= 3 boundaries whose rings touch, and no loop fits between them.
 TEST(AutoLoops, PantsSharedMeshes) {

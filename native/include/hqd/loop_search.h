@@ -18,7 +18,9 @@
 // joined by shortest paths (a spanning tree of a graph Voronoi diagram of their rings), and the
 // loop is the shortest closed walk, two edges or more off every loop (strips stay disjoint), that
 // avoids the paths of each side and crosses one path between the sides an odd number of times.
-// Walks hugging old loops one edge off (on the side away from their strips) are a fallback.
+// Walks hugging old loops one edge off (on the side away from their strips) are a fallback, and
+// where none fits either, a walk off the old loops' vertices only, its strip sharing triangles
+// with theirs (loops.h).
 // Where the shortest handles crowd (no tunnel, or no split left), both modes start again from
 // spaced handles: one at a time, the shortest generator of the surface cut along those so far,
 // kept 5 (else 4, 3, 2) edges off them; pants then keep, at every step, the split leaving the
@@ -62,8 +64,9 @@ struct AutoLoopOptions {
 /// order they were found.
 /// \throw TopologyError if the candidates do not contain such a system (it names the mode).
 ///        Pants: also when loops lie so close that some piece has no split left, as around the
-///        cluster of three tiny handles of seahorse_50k (16 of 21 loops; no 3 loops through it
-///        were found whose sides are not glued) or in wheel_28k's coarse hub (25 of 30).
+///        cluster of three tiny handles of seahorse_50k (18 of 21 loops; no 3 loops through it
+///        were found whose sides are not glued) or in wheel_28k's coarse hub (25 of 30: three
+///        loops joined by edges, no vertex between them).
 std::vector<Loop> automatic_loops(const TriMesh& mesh, const Connectivity& c, int genus, const AutoLoopOptions& opts = {});
 
 /// What automatic_loops_or_fewer found.
