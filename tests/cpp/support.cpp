@@ -137,6 +137,21 @@ std::vector<double> random_metric_foliation(const Connectivity& c, std::mt19937&
   return F;
 }
 
+std::vector<Loop> overlapping_strip_pair(const TriMesh& mesh, const Connectivity& c, int genus) {
+  const auto candidates = candidate_loops(mesh, c);
+  for (size_t i = 0; i < candidates.size(); ++i)
+    for (size_t j = i + 1; j < candidates.size(); ++j) {
+      std::vector<Loop> pair{{candidates[i], 1.0}, {candidates[j], 1.5}};
+      try {
+        validate_loops(c, genus, pair);
+        initial_foliation(c, genus, pair, {false});
+      } catch (const TopologyError& e) {
+        if (std::string(e.what()).find("share triangles with another loop's") != std::string::npos) return pair;
+      }
+    }
+  return {};
+}
+
 std::vector<std::vector<Loop>> loop_configurations(const TriMesh& mesh, const Connectivity& c, int genus,
                                                    int how_many, unsigned seed) {
   return admissible_configurations(mesh, c, genus, how_many, seed);

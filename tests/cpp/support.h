@@ -58,6 +58,10 @@ std::string error_of(Fn fn) {
   return "";
 }
 
+/// The first two candidate loops (candidate_loops order; weights 1 and 1.5) that are admissible
+/// together only with their strips sharing triangles (loops.h), or empty.
+std::vector<Loop> overlapping_strip_pair(const TriMesh& mesh, const Connectivity& c, int genus);
+
 /// admissible_configurations (loop_search.h).
 std::vector<std::vector<Loop>> loop_configurations(const TriMesh& mesh, const Connectivity& c, int genus,
                                                    int how_many, unsigned seed);

@@ -87,6 +87,15 @@ TEST(FastDiffusion, SameFoliationGenus2To4) {
   }
 }
 
+// Two loops whose strips share triangles (loops.h): the same foliation too.
+TEST(FastDiffusion, SameFoliationWhereStripsOverlap) {
+  const auto L = test::load_tri_mesh(generate_surface({2, 8}));
+  const Connectivity c = build_connectivity(L.mesh);
+  const auto loops = test::overlapping_strip_pair(L.mesh, c, 2);
+  ASSERT_FALSE(loops.empty()) << "no candidate pair needs overlapping strips: the test needs a new case";
+  expect_same_foliation(L, loops, "genus 2, overlapping strips");
+}
+
 // At the default tolerance, on a shared mesh and on generated ones with many loop sets: no
 // invalid face, no pole, converged, and the zeros add up to 4 - 4g.
 TEST(FastDiffusion, NeverAnInvalidFaceOrAPole) {

@@ -147,18 +147,7 @@ TEST(Loops, StripsThatShareTrianglesAddUp) {
   const int g = 2;
   const TriMesh mesh = generate_surface({g, 10});
   const Connectivity c = build_connectivity(mesh);
-  const auto candidates = candidate_loops(mesh, c);
-  std::vector<Loop> loops;
-  for (size_t i = 0; i < candidates.size() && loops.empty(); ++i)
-    for (size_t j = i + 1; j < candidates.size() && loops.empty(); ++j) {
-      std::vector<Loop> pair{{candidates[i], 1.0}, {candidates[j], 1.5}};
-      try {
-        validate_loops(c, g, pair);
-        initial_foliation(c, g, pair, {false});
-      } catch (const TopologyError& e) {
-        if (std::string(e.what()).find("share triangles with another loop's") != std::string::npos) loops = pair;
-      }
-    }
+  const std::vector<Loop> loops = test::overlapping_strip_pair(mesh, c, g);
   ASSERT_FALSE(loops.empty()) << "no candidate pair needs overlapping strips: the test needs a new case";
 
   const InitialFoliation init = initial_foliation(c, g, loops);
