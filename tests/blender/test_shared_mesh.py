@@ -2,7 +2,8 @@
 # triangles), read here and built with from_pydata so vertex and face order are the file's.
 # Skipped (exit 77) when the folder is absent.  A loose diffusion tolerance (1e-4) keeps it
 # under a minute on 2 cores; the answers are checked, not the quality: UVs per corner equal the
-# library's for the same arrays, HQD_zeros holds its zero vertices, index sum 4 - 4g = -4.
+# library's for the same arrays, HQD_zeros holds its zero vertices, index sum 4 - 4g = -4.  Then
+# wheel_28k, where the pants search gets stuck: Select still selects the loops it found.
 
 import os
 import sys
@@ -44,5 +45,28 @@ def eight():
     print("   " + addon.operators.LAST_RUN[obj.name]["message"])
 
 
+def crowded_pants_are_selected():
+    """wheel_28k's pants search gets stuck (25 of 30): Select Automatic Loops still succeeds and
+    selects exactly the loops the library returns with its shortfall, ready to be completed."""
+    path = os.path.join(common.SHARED_MESHES, "wheel_28k.off")
+    if not os.path.isfile(path):
+        raise common.Skip("%s is absent" % path)
+    common.clear_scene()
+    verts, faces = common.read_off(path)
+    obj = common.mesh_object("wheel", verts, faces)
+    common.edit_mode(obj)
+    bpy.ops.mesh.select_all(action='DESELECT')
+    assert bpy.ops.hqd.select_automatic_loops(auto_mode='pants') == {'FINISHED'}
+    co, _, _ = common.arrays(obj)
+    found, shortfall = hqd.automatic_loops_or_fewer(co, np.array(faces), mode="pants")
+    assert shortfall.startswith("found only %d of 30 pants loops" % len(found)), shortfall
+    obj.update_from_editmode()
+    sel = np.array([e.select for e in obj.data.edges])
+    assert np.array_equal(sel, common.edge_mask_of_cycles(obj, found)), "the selection is not the loops found"
+    assert len(obj.hqd_loops) == len(found) < 30
+    print("   %d loops selected: %s" % (len(found), shortfall))
+
+
 checks.run("eight_5k", eight)
+checks.run("wheel_28k pants", crowded_pants_are_selected)
 checks.finish()
