@@ -250,7 +250,8 @@ FoliateRun prepare_foliate(const Args& a) {
 }
 
 void print_summary(const FoliateRun& run, const hqd::FoliateResult& r) {
-  const auto& s = r.singularities;
+  // As the report: the singularities of the triangulation the diffusion ran on.
+  const auto& s = r.intrinsic && !r.working.flips.empty() ? r.working_singularities : r.singularities;
   std::cout << "genus " << run.loaded.report.genus << ", " << run.loaded.report.vertices << " vertices, " << r.loops.size()
             << " loops, " << run.method << ": energy " << r.diffusion.energy << ", " << r.diffusion.moves << " moves, "
             << (r.diffusion.converged ? "converged" : "NOT converged") << ", " << s.zeros.size() << " zeros, "

@@ -93,8 +93,16 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
                                          ? "diffusion stopped at the move cap before converging"
                                          : "diffusion stalled: the moves left would create a pole and were deferred") +
                          " (largest relative step " + std::to_string(r.diffusion.max_gradient) + ")");
-  if (!r.singularities.poles.empty())
-    r.warnings.push_back(std::to_string(r.singularities.poles.size()) + " poles remain: the foliation is not harmonic");
+  // The poles of the foliation the diffusion computed (on the intrinsic triangulation if it ran
+  // there); those that only the values carried back onto the input show are named as such.
+  const bool on_working = r.intrinsic && !r.working.flips.empty();
+  const size_t poles = (on_working ? r.working_singularities : r.singularities).poles.size();
+  if (poles > 0)
+    r.warnings.push_back(std::to_string(poles) + " poles remain: the foliation is not harmonic");
+  else if (!r.singularities.poles.empty())
+    r.warnings.push_back("the values carried back onto the input's edges show " +
+                         std::to_string(r.singularities.poles.size()) +
+                         " poles where the foliation on the intrinsic triangulation has none (the input is not Delaunay)");
   r.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -373,6 +373,28 @@ TEST(Pipeline, AutoKeepsTheRunWithFewerPoles) {
   EXPECT_TRUE(kept_clamped && kept_intrinsic) << "the fixtures must exercise both outcomes";
 }
 
+// On a slivered input the values carried back onto the input's edges can show a pole that the
+// foliation on the intrinsic triangulation does not have (a third of the edges split at 15%, seed
+// 2: none there, one carried back).  The warning names it as such instead of "poles remain", and
+// the map, made on the intrinsic triangulation, is clean.
+TEST(Pipeline, PolesOnlyInTheCarriedBackValuesAreNamedSo) {
+  const auto L = test::load_tri_mesh(split_copy(generate_surface({2, 12}), 2, 0.15));
+  const Connectivity c = build_connectivity(L.mesh);
+  const auto loops = automatic_loops(L.mesh, c, 2);
+  const auto o = intrinsic_options();
+  const FoliateResult f = foliate(L.mesh, L.report, loops, o.foliate);
+  ASSERT_TRUE(f.working_singularities.poles.empty()) << "the fixture changed: pick another seed";
+  ASSERT_FALSE(f.singularities.poles.empty()) << "the fixture changed: pick another seed";
+  bool named = false;
+  for (const auto& w : f.warnings) {
+    EXPECT_EQ(w.find("poles remain"), std::string::npos) << w;
+    named = named || w.find("carried back onto the input's edges show") != std::string::npos;
+  }
+  EXPECT_TRUE(named);
+  const auto r = parameterize(L.mesh, L.report, loops, o);
+  expect_clean_output(c, r);
+}
+
 // The paths that join zeros and parts of the seam carry the identity transition, so they may run
 // anywhere, but a caller's uncut edges (the add-on's quad diagonals) cannot hold a seam: the
 // paths keep off them.  deckel_5k with its triangles paired into quads at random: before, those

@@ -4,20 +4,19 @@
 //
 // In:  a closed manifold mesh of genus >= 1 (see mesh_io.h) and an admissible set of loops.
 // Out: `FoliateResult`: the harmonic foliation, its zeros and poles, timings and warnings.
-// Weights.  `Triangulation::Clamp` (the default) diffuses on the input triangulation and raises
+// Weights.  `Triangulation::Clamp` diffuses on the input triangulation and raises
 // non-positive cotangent weights to `min_weight_ratio` times the mean absolute weight (counted
 // in the warnings); on a mesh far from Delaunay this breaks the energy's convexity.
 // `Triangulation::IntrinsicDelaunay` diffuses on the intrinsic Delaunay triangulation
 // (intrinsic.h; paper Sec. 5.7), where every weight is non-negative: F(0) is built on the input
 // (where the loops are edges), carried across the flips, diffused, and carried back with the
 // exact inverse flips, so the result lives on the input's edges while the energy and
-// `working_singularities` are the intrinsic ones.  Known limit (measured, docs/algorithm-notes.md
-// Sec. 7): carried back onto a non-Delaunay input, a zero can come out as a pole beside several
-// simple zeros (the input edges' transverse measures are not |du| where u is not monotone along
-// them), which the natural coordinates refuse; so it is not the default until the natural
-// coordinates run on the working triangulation.  On a Delaunay input no flip is made and the
-// result is bit-identical to Clamp.  parameterize() computes the natural coordinates on the
-// working triangulation and writes them back onto the input (uv_transfer.h).
+// `working_singularities` are the intrinsic ones.  Carried back onto a non-Delaunay input, a
+// zero can come out as a pole beside several simple zeros (the input edges' transverse measures
+// are not |du| where u is not monotone along them; docs/algorithm-notes.md Sec. 7), so the poles
+// that count (the warnings, the report) are the working triangulation's, and parameterize()
+// computes the natural coordinates there and writes them back onto the input (uv_transfer.h).
+// On a Delaunay input no flip is made and the result is bit-identical to Clamp.
 // `Triangulation::Auto` (the default) is IntrinsicDelaunay; when its diffusion leaves poles it
 // is redone as Clamp, and whichever run has fewer poles is returned (the intrinsic one on a tie),
 // with a warning.  Measured on the shared meshes (docs/algorithm-notes.md Sec. 7), the intrinsic
