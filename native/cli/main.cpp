@@ -181,15 +181,18 @@ int cmd_loops(int argc, char** argv) {
 
 struct FoliateRun {
   hqd::LoadedMesh loaded;
-  std::vector<hqd::Loop> loops;
+  std::vector<hqd::Loop> loops;      // empty with --loops auto for param: parameterize finds them
+  hqd::AutoLoopOptions auto_loops;   // --loops auto[:MODE]
+  std::string shortfall;             // the automatic loops' warning, if any
   hqd::FoliateOptions options;
   std::string method;
   bool quiet = false;
   bool tty = false;
 };
 
-// Parses the options shared by foliate and param, loads the mesh and finds or reads the loops.
-FoliateRun prepare_foliate(const Args& a) {
+// Parses the options shared by foliate and param, loads the mesh and reads the loops, or finds
+// them (--loops auto[:MODE]) if `find_auto`.
+FoliateRun prepare_foliate(const Args& a, bool find_auto) {
   FoliateRun run;
   const std::string mesh_path = one_mesh(a);
   if (!a.has("loops")) throw hqd::InvalidInput("--loops LOOPS.json (or --loops auto) is required");
@@ -237,14 +240,16 @@ FoliateRun prepare_foliate(const Args& a) {
   // one whose name starts with "auto").
   const std::string loops_arg = a.get("loops");
   if (loops_arg == "auto" || loops_arg.rfind("auto:", 0) == 0) {
-    hqd::AutoLoopOptions o;
-    o.mode = hqd::parse_auto_loop_mode(loops_arg == "auto" ? "handles" : loops_arg.substr(5));
-    auto found = hqd::automatic_loops_or_fewer(run.loaded.mesh, hqd::build_connectivity(run.loaded.mesh),
-                                               run.loaded.report.genus, o);
-    run.loops = std::move(found.loops);
-    if (!found.shortfall.empty()) std::cerr << "warning: " << found.shortfall << "\n";
+    run.auto_loops.mode = hqd::parse_auto_loop_mode(loops_arg == "auto" ? "handles" : loops_arg.substr(5));
+    if (find_auto) {
+      auto found = hqd::automatic_loops_or_fewer(run.loaded.mesh, hqd::build_connectivity(run.loaded.mesh),
+                                                 run.loaded.report.genus, run.auto_loops);
+      run.loops = std::move(found.loops);
+      run.shortfall = std::move(found.shortfall);
+    }
   } else {
     run.loops = hqd::read_loops_file(loops_arg);
+    if (run.loops.empty()) throw hqd::InvalidInput(loops_arg + " has no loops (--loops auto finds them)");
   }
   return run;
 }
@@ -260,8 +265,9 @@ void print_summary(const FoliateRun& run, const hqd::FoliateResult& r) {
 
 int cmd_foliate(int argc, char** argv) {
   Args a = parse(argc, argv, {"quiet"}, {"loops", "diffusion", "tol", "max-moves", "triangulation", "solver", "report", "foliation-out"});
-  const auto run = prepare_foliate(a);
-  const auto result = hqd::foliate(run.loaded.mesh, run.loaded.report, run.loops, run.options);
+  const auto run = prepare_foliate(a, true);
+  auto result = hqd::foliate(run.loaded.mesh, run.loaded.report, run.loops, run.options);
+  if (!run.shortfall.empty()) result.warnings.insert(result.warnings.begin(), run.shortfall);
   if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
   const auto report = hqd::foliate_report_json(run.loaded.mesh, run.loaded.report, result, run.method);
   if (a.has("report")) write_json(report, a.get("report"));
@@ -280,8 +286,9 @@ int cmd_param(int argc, char** argv) {
   if (vm == "lsq") po.coords.v_method = hqd::VMethod::Lsq;
   else if (vm == "dual") po.coords.v_method = hqd::VMethod::Dual;
   else throw hqd::InvalidInput("--v-method must be lsq or dual, got '" + vm + "'");
-  const auto run = prepare_foliate(a);
+  const auto run = prepare_foliate(a, false);
   po.foliate = run.options;
+  po.auto_loops = run.auto_loops;  // used when run.loops is empty (--loops auto)
   const auto r = hqd::parameterize(run.loaded.mesh, run.loaded.report, run.loops, po);
   if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
   const auto& nc = r.coords;

@@ -13,7 +13,7 @@
 extern "C" {
 #endif
 
-#define HQD_C_ABI_VERSION 1
+#define HQD_C_ABI_VERSION 2  /* 2: hqd_automatic_loops takes allow_fewer */
 
 #if defined(__GNUC__)
 #define HQD_C_API __attribute__((visibility("default")))

@@ -978,23 +978,26 @@ std::vector<Loop> pants_loops(const TriMesh& mesh, const Connectivity& c, int ge
                               std::string* shortfall) {
   auto handles = handle_loops(mesh, c, genus, o);
   if (genus == 1) return handles;
+  auto found = [](const TopologyError& e) {
+    const auto* stuck = dynamic_cast<const PantsStuck*>(&e);
+    return stuck ? static_cast<int>(stuck->loops.size()) : 0;
+  };
   auto give_up = [&](const TopologyError& e) -> std::vector<Loop> {
     const auto* stuck = dynamic_cast<const PantsStuck*>(&e);
-    if (!stuck) throw e;
-    if (!shortfall) throw *stuck;
+    if (!stuck || !shortfall) throw TopologyError(e.what());
     *shortfall = stuck->reason + "; continuing with those " + std::to_string(stuck->loops.size()) +
                  " (add the others by hand for a full system)";
     return stuck->loops;
   };
   try {
     return split_to_pants(mesh, c, genus, o, std::move(handles), false);
-  } catch (const PantsStuck& first) {
+  } catch (const TopologyError& first) {
     auto spaced = spaced_handle_loops(mesh, c, genus, o);
     if (static_cast<int>(spaced.size()) < genus) return give_up(first);
     try {
       return split_to_pants(mesh, c, genus, o, std::move(spaced), true);
-    } catch (const PantsStuck& second) {
-      return give_up(second.loops.size() > first.loops.size() ? second : first);
+    } catch (const TopologyError& second) {
+      return give_up(found(second) > found(first) ? second : first);
     }
   }
 }

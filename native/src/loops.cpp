@@ -269,8 +269,9 @@ InitialFoliation initial_foliation(const Connectivity& c, int genus, const std::
                           (!any_simple ? ": no simple triangle strip on either side (the loop comes back within one "
                                          "triangle of itself); move it one ring away"
                            : !opts.overlapping_strips
-                               ? ": its triangle strip on either side would share triangles with another loop's"
-                               : ": its triangle strip on either side would meet two other loops' strips in one "
+                               ? ": every simple triangle strip beside it shares triangles with another loop's strip; "
+                                 "move it one ring away"
+                               : ": every simple triangle strip beside it would meet two other loops' strips in one "
                                  "triangle; move it one ring away"));
   }
   return out;

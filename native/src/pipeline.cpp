@@ -71,7 +71,6 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
   r.initial = init.values;
   // The class test's odd sets, one per loop: its rungs, carried to the working triangulation as
   // the normal coordinates of its dual curve alone (whole numbers; a flip keeps them so).
-  DiffusionOptions dopts = opts.diffusion;
   for (const auto& L : init.loops) {
     std::vector<double> crossings(r.conn.n_edges, 0.0);
     for (int e : L.rungs) crossings[e] = 1.0;
@@ -79,8 +78,10 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
     std::vector<int> odd;
     for (int e = 0; e < static_cast<int>(crossings.size()); ++e)
       if (static_cast<long long>(std::llround(crossings[e])) % 2 != 0) odd.push_back(e);
-    dopts.loop_odd_edges.push_back(std::move(odd));
+    r.loop_odd_edges.push_back(std::move(odd));
   }
+  DiffusionOptions dopts = opts.diffusion;
+  dopts.loop_odd_edges = r.loop_odd_edges;
   r.diffusion = diffuse(*work, r.alpha, std::move(init.values), wmax, dopts);
   if (r.intrinsic) {
     r.working_values = r.diffusion.values;

@@ -97,6 +97,8 @@ expect too_many "--count must be between" -- "$hqd" loops "$tmp/torus.obj" --cou
 expect count_not_greedy "--count applies only to --mode greedy" -- "$hqd" loops "$tmp/g2.obj" --mode handles --count 2
 expect bad_loop_mode "--mode must be handles, tunnels, pants or greedy, got 'best'" -- "$hqd" loops "$tmp/g2.obj" --mode best
 expect bad_auto_mode "loop mode must be handles, tunnels or pants, got 'greedy'" -- "$hqd" foliate "$tmp/g2.obj" --loops auto:greedy
+echo '{"loops": []}' >"$tmp/no_loops.json"
+expect empty_loops_file "no_loops.json has no loops (--loops auto finds them)" -- "$hqd" param "$tmp/g2.obj" --loops "$tmp/no_loops.json" --out "$tmp/x.obj"
 # A loops file whose name starts with "auto" is a file, not a loop mode.
 cp "$tmp/malformed.json" "$tmp/auto_loops.json"
 expect auto_named_file "loops file is not valid JSON" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/auto_loops.json"

@@ -146,7 +146,7 @@ std::vector<Loop> overlapping_strip_pair(const TriMesh& mesh, const Connectivity
         validate_loops(c, genus, pair);
         initial_foliation(c, genus, pair, {false});
       } catch (const TopologyError& e) {
-        if (std::string(e.what()).find("share triangles with another loop's") != std::string::npos) return pair;
+        if (std::string(e.what()).find("shares triangles with another loop's strip") != std::string::npos) return pair;
       }
     }
   return {};

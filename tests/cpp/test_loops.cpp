@@ -141,8 +141,8 @@ TEST(Loops, StripFallsBackToTheOtherSide) {
 // Disjoint loops whose strips share triangles (no side of the second loop keeps clear of the
 // first's strip): F(0) is the sum of the two strips' values, every face still closed, each loop's
 // class-test measure its own weight, and the diffusion from it pole-free with zeros of index
-// 4 - 4g and no measure below its weight.  The automatic searches, which keep room between loops, still
-// refuse such a pair (overlapping_strips off).
+// 4 - 4g and no measure below its weight.  With overlapping_strips off (the automatic searches'
+// setting) such a pair is refused: that is how test::overlapping_strip_pair finds it.
 TEST(Loops, StripsThatShareTrianglesAddUp) {
   const int g = 2;
   const TriMesh mesh = generate_surface({g, 10});

@@ -5,6 +5,7 @@
 #include "hqd/generate.h"
 #include "hqd/intrinsic.h"
 #include "hqd/parameterize.h"
+#include "hqd/pole_repair.h"
 #include "hqd/uv_transfer.h"
 
 #include <cmath>
@@ -371,6 +372,47 @@ TEST(Pipeline, AutoKeepsTheRunWithFewerPoles) {
     }
   }
   EXPECT_TRUE(kept_clamped && kept_intrinsic) << "the fixtures must exercise both outcomes";
+}
+
+// The class test's odd sets (FoliateResult::loop_odd_edges) on the intrinsic triangulation of a
+// slivered input (hundreds of flips): one per loop, each a cocycle (an even number of odd edges
+// on every face, so "odd" is a property of the closed path, not of the edges it runs along),
+// with measure the loop's weight on F(0).  With disjoint strips they are the sets read off F(0);
+// with a pair whose strips share triangles F(0) alone joins them, the carried sets do not.
+TEST(Pipeline, ClassTestSetsAreCarriedLoopByLoop) {
+  const auto L = test::load_tri_mesh(split_copy(generate_surface({2, 12}), 1, 0.3));
+  const Connectivity c = build_connectivity(L.mesh);
+  FoliateOptions o;
+  o.triangulation = Triangulation::IntrinsicDelaunay;
+  o.diffusion.max_moves = 1;  // only F(0) and the sets are looked at
+  auto check = [&](const std::vector<Loop>& loops, const std::string& what) -> std::vector<std::vector<int>> {
+    SCOPED_TRACE(what);
+    const FoliateResult r = foliate(L.mesh, L.report, loops, o);
+    EXPECT_TRUE(r.intrinsic && !r.working.flips.empty());
+    const Connectivity& wc = r.working.conn;
+    EXPECT_EQ(r.loop_odd_edges.size(), loops.size());
+    if (r.loop_odd_edges.size() != loops.size()) return {};
+    for (size_t i = 0; i < loops.size(); ++i) {
+      std::vector<int> odd(wc.n_edges, 0);
+      for (int e : r.loop_odd_edges[i]) odd[e] = 1;
+      for (int f = 0; f < wc.n_faces; ++f)
+        EXPECT_EQ((odd[wc.face_edges[f][0]] + odd[wc.face_edges[f][1]] + odd[wc.face_edges[f][2]]) % 2, 0) << f;
+      EXPECT_NEAR(odd_path_measure(wc, r.initial, r.loop_odd_edges[i]), loops[i].weight, 1e-12);
+    }
+    return class_floors(wc, r.initial, r.tau).odd_edges;
+  };
+  const auto handles = automatic_loops(L.mesh, c, 2);
+  auto read = check(handles, "handle loops");
+  ASSERT_EQ(read.size(), handles.size());
+  const FoliateResult r = foliate(L.mesh, L.report, handles, o);
+  auto given = r.loop_odd_edges;
+  for (auto& s : read) std::sort(s.begin(), s.end());
+  std::sort(read.begin(), read.end());
+  std::sort(given.begin(), given.end());
+  EXPECT_EQ(read, given);
+  const auto pair = test::overlapping_strip_pair(L.mesh, c, 2);
+  ASSERT_FALSE(pair.empty()) << "no candidate pair needs overlapping strips: the test needs a new case";
+  EXPECT_EQ(check(pair, "overlapping pair").size(), 1u);
 }
 
 // On a slivered input the values carried back onto the input's edges can show a pole that the

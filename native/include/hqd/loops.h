@@ -6,7 +6,8 @@
 // In:  edge loops (closed vertex cycles, consecutive vertices joined by mesh edges) with weights.
 // Out: an admissible set checked against the paper's conditions, and the initial closed
 //      foliation F(0): the loop's weight on the "rungs" of a one-triangle strip beside each
-//      loop, 0 elsewhere, so every face is (w, w, 0) or (0, 0, 0).
+//      loop, 0 elsewhere, so every face is (w, w, 0) or (0, 0, 0) where strips do not meet, and
+//      closed where two do (their values add up; see initial_foliation).
 #pragma once
 
 #include "hqd/mesh.h"
@@ -67,7 +68,8 @@ std::vector<CutPiece> cut_pieces(const Connectivity& conn, const std::vector<Loo
 
 struct InitialFoliationOptions {
   /// Strips of different loops may share triangles (their values add up).  Off: each strip must
-  /// be disjoint from the others, as the automatic loop searches require to keep room.
+  /// be disjoint from the others, as the automatic loop searches require to keep room (all but
+  /// the pants search's last fallback, loop_search.h).
   bool overlapping_strips = true;
 };
 

@@ -61,6 +61,9 @@ struct FoliateResult {
   Classification working_singularities;  ///< of working_values on `working` (if intrinsic)
   std::vector<PreparedLoop> loops;
   std::vector<double> initial;       ///< #E F(0) on the triangulation the diffusion ran on
+  /// Per loop, the edges of that triangulation its dual curve crosses an odd number of times:
+  /// its rungs, carried across the flips (the class test's odd sets, pole_repair.h).
+  std::vector<std::vector<int>> loop_odd_edges;
   DiffusionResult diffusion;         ///< values carried back onto the input's edges; energy on `working`
   Classification singularities;      ///< of the final foliation on the input mesh
   double tau = 0.0;                  ///< absolute tight/zero tolerance used

@@ -74,9 +74,11 @@ using ClassCheck = std::function<bool(const std::vector<double>& F)>;
 PoleRepairResult repair_poles(const Connectivity& c, const std::vector<double>& alpha, std::vector<double>& F,
                               double tau, const PoleRepairOptions& opts = {}, const ClassCheck& keeps_class = {});
 
-/// The measures a Whitehead-equivalent foliation can never go below: for each loop's rungs (the
-/// edges where F(0) is positive, grouped into loops by the strip faces joining them), the
-/// class-test measure odd_path_measure on F(0) (foliation.h).
+/// The measures a Whitehead-equivalent foliation can never go below: for each loop's odd set (its
+/// rungs), the class-test measure odd_path_measure on F(0) (foliation.h).  The first overload
+/// reads the rungs off F(0): the edges where it is positive, grouped into loops by the strip faces
+/// joining them, which is right only while no two strips share a triangle; the second is given
+/// them.
 struct ClassFloors {
   std::vector<std::vector<int>> odd_edges;  ///< one rung set per loop
   std::vector<double> floor;                ///< odd_path_measure(F(0), rungs)

@@ -96,7 +96,8 @@ def parameterize(
 
     vertices: (V, 3) floats; triangles: (F, 3) vertex indices, consistently oriented.
     loops: closed edge loops as vertex cycles (last vertex not repeated); None or [] finds
-        them automatically (`auto_mode`: "handles", "tunnels" or "pants").
+        them automatically (`auto_mode`: "handles", "tunnels" or "pants"; where the pants
+        search gets stuck it continues with the loops found, and `warnings` says so).
     weights: one positive weight per loop (default 1).
     v_method: "lsq" (seamless least-squares conjugate, default) or "dual" (the paper's Alg. 3).
     diffusion: "three-step" (the paper's Algorithm 2) or "gtp" (the baseline).

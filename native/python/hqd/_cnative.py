@@ -43,7 +43,7 @@ for _cls in (Error, InvalidInput, TopologyError, SolverError, Cancelled):
     _cls.__module__ = "hqd"
 
 _ERRORS = {1: Error, 2: InvalidInput, 3: TopologyError, 4: SolverError, 5: Cancelled}
-_ABI = 1
+_ABI = 2
 
 _c_ll_p = ctypes.POINTER(ctypes.c_longlong)
 _c_double_p = ctypes.POINTER(ctypes.c_double)
