@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 ZEROS_GROUP = "HQD_zeros"
+POLES_GROUP = "HQD_poles"   # cone points of angle pi where the diffusion left poles (rare)
 FOLIATION_ATTRIBUTE = "HQD_foliation"
 MAX_UV_LAYERS = 8   # Blender's limit on UV maps per mesh
 MAX_NAME_BYTES = 63  # Blender's limit on a layer name (longer names are cut, and then never match)
@@ -471,9 +472,14 @@ class MeshOutput:
         self.loop_uv = loop_uv                                   # (L, 2)
 
         zeros = np.asarray(result.zero_vertices, dtype=np.int64).reshape(-1)
+        index = np.asarray(result.zero_indices, dtype=np.int64).reshape(-1)
+        if len(index) != len(zeros):
+            raise ValueError("hqd returned %d zero indices for %d zeros" % (len(index), len(zeros)))
         ok = (zeros >= 0) & (zeros < len(solver_input.to_mesh))
         self.dropped_zeros = int((~ok).sum())
-        self.zero_vertices = np.unique(solver_input.to_mesh[zeros[ok]])   # Blender vertices
+        # Blender vertices: the zeros, and the poles the diffusion left (cone points of angle pi).
+        self.zero_vertices = np.unique(solver_input.to_mesh[zeros[ok & (index < 0)]])
+        self.pole_vertices = np.unique(solver_input.to_mesh[zeros[ok & (index > 0)]])
 
         values = np.asarray(result.edge_values, dtype=np.float64).reshape(-1)
         lib_edges = np.asarray(result.edges, dtype=np.int64).reshape(-1, 2)
@@ -534,7 +540,7 @@ def write_uvs(layer, uv):
 
 def write_results(obj, output, uv_name):
     """Writes the UV map (made active for editing and for rendering: materials without a UV Map
-    node read the render one), the zeros' vertex group, the foliation attribute and,
+    node read the render one), the zeros' vertex group (and the poles', if any), the foliation attribute and,
     if computed, the seams.  Object mode only; `output` was fully checked beforehand."""
     me = obj.data
     layer = me.uv_layers.get(uv_name)
@@ -544,13 +550,16 @@ def write_results(obj, output, uv_name):
     me.uv_layers.active = layer
     layer.active_render = True
 
-    group = obj.vertex_groups.get(ZEROS_GROUP)
-    if group is None:
-        group = obj.vertex_groups.new(name=ZEROS_GROUP)
-    else:
-        group.remove(list(range(len(me.vertices))))
-    if len(output.zero_vertices):
-        group.add(output.zero_vertices.tolist(), 1.0, 'REPLACE')
+    for name, members in ((ZEROS_GROUP, output.zero_vertices), (POLES_GROUP, output.pole_vertices)):
+        group = obj.vertex_groups.get(name)
+        if group is None:
+            if name == POLES_GROUP and not len(members):
+                continue   # made only when there are poles; emptied when a later run has none
+            group = obj.vertex_groups.new(name=name)
+        else:
+            group.remove(list(range(len(me.vertices))))
+        if len(members):
+            group.add(members.tolist(), 1.0, 'REPLACE')
 
     attr = me.attributes.get(FOLIATION_ATTRIBUTE)
     if attr is not None and (attr.domain != 'EDGE' or attr.data_type != 'FLOAT'):

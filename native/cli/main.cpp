@@ -8,12 +8,15 @@
 //               [--report REPORT.json] [--foliation-out F.json] [--quiet]
 //   hqd param MESH --loops LOOPS.json|auto[:handles|tunnels|pants] --out OUT.obj [--v-method lsq|dual]
 //               [--diffusion three-step|gtp] [--tol T] [--max-moves N] [--solver fast|whitehead]
-//               [--triangulation auto|intrinsic|clamp] [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]
+//               [--triangulation auto|intrinsic|clamp] [--poles cones|error] [--report REPORT.json]
+//               [--uv-svg LAYOUT.svg] [--quiet]
 //
 // --tol: a finite number > 0 (default 1e-7); --max-moves: a total move cap >= 1, or 0 for the
 // default (20000 per vertex).
+// --poles: what param does with poles the diffusion leaves: cones (default; cone points of angle
+// pi in the UVs, with a warning) or error.
 // Exit codes: 0 ok, 2 bad input (one line "error: ..." on stderr), 1 the solver did not reach a
-// result (param: poles left after the diffusion) or an internal error.
+// result (param --poles error: poles left after the diffusion) or an internal error.
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
@@ -50,7 +53,8 @@ const char* kUsage =
     "              [--report REPORT.json] [--foliation-out F.json] [--quiet]\n"
     "  hqd param MESH --loops LOOPS.json|auto[:handles|tunnels|pants] --out OUT.obj [--v-method lsq|dual]\n"
     "              [--diffusion three-step|gtp] [--tol T] [--max-moves N] [--solver fast|whitehead]\n"
-    "              [--triangulation auto|intrinsic|clamp] [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]\n"
+    "              [--triangulation auto|intrinsic|clamp] [--poles cones|error] [--report REPORT.json]\n"
+    "              [--uv-svg LAYOUT.svg] [--quiet]\n"
     "  (--tol T: finite, > 0, default 1e-7; --max-moves N: >= 1, 0 = default, 20000 per vertex)\n";
 
 struct Args {
@@ -279,13 +283,18 @@ int cmd_foliate(int argc, char** argv) {
 
 int cmd_param(int argc, char** argv) {
   Args a = parse(argc, argv, {"quiet"},
-                 {"loops", "diffusion", "tol", "max-moves", "triangulation", "solver", "v-method", "out", "report", "uv-svg"});
+                 {"loops", "diffusion", "tol", "max-moves", "triangulation", "solver", "v-method", "out", "report", "uv-svg",
+                  "poles"});
   if (!a.has("out")) throw hqd::InvalidInput("param needs --out OUT.obj");
   hqd::ParameterizeOptions po;
   const std::string vm = a.get("v-method", "lsq");
   if (vm == "lsq") po.coords.v_method = hqd::VMethod::Lsq;
   else if (vm == "dual") po.coords.v_method = hqd::VMethod::Dual;
   else throw hqd::InvalidInput("--v-method must be lsq or dual, got '" + vm + "'");
+  const std::string poles = a.get("poles", "cones");
+  if (poles == "cones") po.poles = hqd::PolePolicy::Cones;
+  else if (poles == "error") po.poles = hqd::PolePolicy::Error;
+  else throw hqd::InvalidInput("--poles must be cones or error, got '" + poles + "'");
   const auto run = prepare_foliate(a, false);
   po.foliate = run.options;
   po.auto_loops = run.auto_loops;  // used when run.loops is empty (--loops auto)

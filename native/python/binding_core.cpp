@@ -68,6 +68,9 @@ ParameterizeOptions parameterize_options(const ParameterizeArgs& a, size_t n_ver
   else if (a.triangulation == "intrinsic") o.foliate.triangulation = Triangulation::IntrinsicDelaunay;
   else if (a.triangulation == "auto") o.foliate.triangulation = Triangulation::Auto;
   else throw InvalidInput("triangulation must be 'auto', 'intrinsic' or 'clamp', got '" + a.triangulation + "'");
+  if (a.poles == "cones") o.poles = PolePolicy::Cones;
+  else if (a.poles == "error") o.poles = PolePolicy::Error;
+  else throw InvalidInput("poles must be 'cones' or 'error', got '" + a.poles + "'");
   for (const auto& e : a.uncut_edges) {
     for (long long x : e)
       if (x < 0 || x >= static_cast<long long>(n_vertices))

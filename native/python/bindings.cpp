@@ -95,7 +95,7 @@ py::dict parameterize(const py::object& vertices, const py::object& triangles,
                       const std::optional<std::vector<double>>& weights, const std::string& auto_mode,
                       const std::string& v_method, const std::string& diffusion, double tolerance, long long max_moves,
                       const std::optional<std::vector<std::array<long long, 2>>>& uncut_edges, const std::string& triangulation,
-                      const std::string& solver,
+                      const std::string& solver, const std::string& poles,
                       const py::object& progress) {
   const hqd::MeshSoup soup = soup_from(vertices, triangles);
   const auto in_loops = hqd::binding::loops_from(loops ? &*loops : nullptr, weights ? &*weights : nullptr, soup.points.size());
@@ -108,6 +108,7 @@ py::dict parameterize(const py::object& vertices, const py::object& triangles,
   if (uncut_edges) a.uncut_edges = *uncut_edges;
   a.triangulation = triangulation;
   a.solver = solver;
+  a.poles = poles;
   hqd::ParameterizeOptions o = hqd::binding::parameterize_options(a, soup.points.size());
   auto prog = std::make_shared<PythonProgress>();
   prog->callback = progress;
@@ -233,7 +234,8 @@ PYBIND11_MODULE(_native, m) {
   m.def("parameterize", &parameterize, py::arg("vertices"), py::arg("triangles"), py::arg("loops") = py::none(),
         py::arg("weights") = py::none(), py::kw_only(), py::arg("auto_mode") = "handles", py::arg("v_method") = "lsq",
         py::arg("diffusion") = "three-step", py::arg("tolerance") = 1e-7, py::arg("max_moves") = 0,
-        py::arg("uncut_edges") = py::none(), py::arg("triangulation") = "auto", py::arg("solver") = "fast", py::arg("progress") = py::none(),
+        py::arg("uncut_edges") = py::none(), py::arg("triangulation") = "auto", py::arg("solver") = "fast",
+        py::arg("poles") = "cones", py::arg("progress") = py::none(),
         "Runs the whole method; returns a dict of numpy arrays and the report as JSON text.");
   m.def("automatic_loops", &automatic_loops, py::arg("vertices"), py::arg("triangles"), py::arg("mode") = "handles",
         py::arg("allow_fewer") = false,

@@ -40,7 +40,8 @@ HQD_C_API const char* hqd_c_version(void);
 /* hqd.parameterize.  Loops: n_loops < 0 for none (automatic loops), else loop_sizes[i] vertices
  * each, concatenated in loop_vertices; weights: n_weights < 0 for none (all 1).  uncut_edges:
  * n_uncut vertex pairs.  options_json: {"auto_mode", "v_method", "diffusion", "tolerance",
- * "max_moves", "triangulation", "solver"}, each optional.  progress may be NULL.
+ * "max_moves", "triangulation", "solver", "poles"}, each optional; an unknown key is an error
+ * naming it (hqd/_cnative.py sends "poles" only when it is not the default).  progress may be NULL.
  * Arrays: corner_uv, corner_uv_unit (F x 6), zero_vertices, zero_indices (Z), zero_positions
  * (Z x 3), seam_edges (S x 2), edges (E x 2), edge_values (E).  JSON: {"loops": [[vertices,
  * weight], ...], "automatic_loops": bool, "warnings": [...], "report_json": text}. */

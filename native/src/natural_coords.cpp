@@ -1554,18 +1554,22 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
   }
   const Classification cls = classify(conn, F, tau);
   if (cls.invalid_faces > 0) throw InvalidInput("the foliation breaks a triangle inequality on " + str(cls.invalid_faces) + " faces");
-  if (!cls.poles.empty())
-    throw InvalidInput("the foliation has " + str(static_cast<int>(cls.poles.size())) + " poles (first: " +
-                       (cls.poles[0].is_face ? "face " : "vertex ") + str(cls.poles[0].id) +
-                       "); natural coordinates need a pole-free harmonic foliation");
+  for (const auto& p : cls.poles)
+    if (p.is_face || !opts.vertex_poles_as_cones)
+      throw InvalidInput("the foliation has " + str(static_cast<int>(cls.poles.size())) + " poles (first: " +
+                         (p.is_face ? "face " : "vertex ") + str(p.id) +
+                         "); natural coordinates need a pole-free harmonic foliation");
   {
+    // With vertex_poles_as_cones the poles are cone points like the zeros (checked above: vertex ones).
     auto key = [](const Singularity& s) { return std::make_tuple(s.is_face, s.id, s.index); };
     std::set<std::tuple<bool, int, int>> given, found;
     for (const auto& s : zeros) given.insert(key(s));
     for (const auto& s : cls.zeros) found.insert(key(s));
+    for (const auto& s : cls.poles) found.insert(key(s));
+    const int expected = static_cast<int>(cls.zeros.size() + cls.poles.size());
     if (given != found || given.size() != zeros.size())
       throw InvalidInput("the zeros given (" + str(static_cast<int>(zeros.size())) + ") are not the zeros of the foliation (" +
-                         str(static_cast<int>(cls.zeros.size())) + " found with this tau)");
+                         str(expected) + (cls.poles.empty() ? "" : " with its poles") + " found with this tau)");
   }
 
   if (!(opts.coincidence_tolerance >= 0.0)) throw InvalidInput("natural_coordinates: coincidence_tolerance must be >= 0");

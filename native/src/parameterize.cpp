@@ -52,6 +52,13 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   const FoliateResult& fr = r.foliation;
   const bool on_working = fr.intrinsic && !fr.working.flips.empty();
   const auto& s = on_working ? fr.working_singularities : fr.singularities;
+  // The cone points of the map: the zeros, and (PolePolicy::Cones) the vertex poles.
+  std::vector<Singularity> cones = s.zeros;
+  int face_poles = 0;
+  for (const auto& p : s.poles) {
+    if (p.is_face) ++face_poles;
+    else if (opts.poles == PolePolicy::Cones) cones.push_back(p);
+  }
   if (!s.poles.empty()) {
     // Where they are, so that loops can be moved away from them: input vertex ids (the working
     // triangulation has the same vertices; its faces are not the input's).
@@ -67,16 +74,25 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     const int more = static_cast<int>(s.poles.size()) - in_faces - shown;
     if (shown) where = "at vertices " + where + (more > 0 ? " and " + std::to_string(more) + " more" : "");
     if (in_faces) where += (shown ? "; " : "") + std::to_string(in_faces) + " inside faces";
-    throw SolverError(std::to_string(s.poles.size()) + " poles remain after the diffusion (" + where +
-                      "): the foliation is not harmonic, no natural coordinates");
+    // Only a converged run's poles are stuck ones; an unconverged run's are unfinished work.
+    const bool converged = fr.diffusion.converged;
+    if (opts.poles == PolePolicy::Error || face_poles > 0 || !converged)
+      throw SolverError(std::to_string(s.poles.size()) + " poles remain after the diffusion (" + where + ")" +
+                        (converged ? "" : ", which did not converge") +
+                        ": the foliation is not harmonic, no natural coordinates");
+    // The foliation's warning says how many remain; this one says where and what they become.
+    r.warnings.push_back(std::to_string(s.poles.size()) + (s.poles.size() == 1 ? " pole (" : " poles (") + where +
+                         ") made cone points of angle pi in the UVs, besides the zeros; moving or adding loops "
+                         "there, or another loop mode, may avoid " + (s.poles.size() == 1 ? "it" : "them"));
   }
   announce(opts, "natural coordinates", 0.0);
   NaturalCoordsOptions co = opts.coords;
+  co.vertex_poles_as_cones = opts.poles == PolePolicy::Cones;
   co.uncut_edges.insert(co.uncut_edges.end(), uncut.begin(), uncut.end());
   // The paper's v is the Hodge dual for the weights F is harmonic for.
   if (co.dual_weights.empty()) co.dual_weights = fr.alpha;
   if (!on_working) {
-    r.coords = natural_coordinates(mesh, fr.conn, fr.diffusion.values, s.zeros, fr.tau, co);
+    r.coords = natural_coordinates(mesh, fr.conn, fr.diffusion.values, cones, fr.tau, co);
   } else {
     const IntrinsicTriangulation& W = fr.working;
     // An edge id that was never flipped still joins the same vertices; flipped ones are not input
@@ -94,7 +110,7 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     }
     NaturalCoordsResult w;
     try {
-      w = natural_coordinates(W.conn, W.length, positions, fr.working_values, s.zeros, fr.tau, co);
+      w = natural_coordinates(W.conn, W.length, positions, fr.working_values, cones, fr.tau, co);
     } catch (const SolverError& e) {
       if (opts.foliate.triangulation != Triangulation::Auto) throw;
       // Auto: the input triangulation instead, saying why.

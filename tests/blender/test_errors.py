@@ -264,8 +264,8 @@ def non_finite_results_are_refused():
     real = hqd.parameterize(si.vertices, si.triangles, uncut_edges=si.uncut_edges)
     for field in ("corner_uv_unit", "edge_values"):
         bad = types.SimpleNamespace(**{k: getattr(real, k) for k in
-                                       ("corner_uv_unit", "zero_vertices", "edges", "edge_values",
-                                        "seam_edges")})
+                                       ("corner_uv_unit", "zero_vertices", "zero_indices", "edges",
+                                        "edge_values", "seam_edges")})
         arr = np.array(getattr(bad, field), dtype=np.float64)
         arr.reshape(-1)[7] = np.nan
         setattr(bad, field, arr)
@@ -275,6 +275,34 @@ def non_finite_results_are_refused():
             assert "non-finite" in str(ex)
         else:
             raise AssertionError("NaN in %s was accepted" % field)
+
+
+def poles_get_their_own_group():
+    """Cone points of index +1 (poles the diffusion left, made cone points by the library) go
+    to HQD_poles, the zeros to HQD_zeros; a later run without poles empties HQD_poles."""
+    obj = fresh(torus)
+    me = obj.data
+    arrays = addon.meshdata.MeshArrays(me)
+    tri = addon.meshdata.triangulate(arrays)
+    si = addon.meshdata.SolverInput(arrays, tri)
+    real = hqd.parameterize(si.vertices, si.triangles, uncut_edges=si.uncut_edges)
+    fields = {k: getattr(real, k) for k in ("corner_uv_unit", "edges", "edge_values", "seam_edges")}
+    with_pole = types.SimpleNamespace(zero_vertices=np.array([3, 5]), zero_indices=np.array([-1, 1]), **fields)
+    out = addon.meshdata.MeshOutput(arrays, tri, si, with_pole, mark_seams=False)
+    addon.meshdata.write_results(obj, out, "HQD")
+    assert common.group_vertices(obj, "HQD_zeros") == [int(si.to_mesh[3])]
+    assert common.group_vertices(obj, "HQD_poles") == [int(si.to_mesh[5])]
+    none = types.SimpleNamespace(zero_vertices=np.array([3]), zero_indices=np.array([-1]), **fields)
+    addon.meshdata.write_results(obj, addon.meshdata.MeshOutput(arrays, tri, si, none, mark_seams=False), "HQD")
+    assert common.group_vertices(obj, "HQD_zeros") == [int(si.to_mesh[3])]
+    assert common.group_vertices(obj, "HQD_poles") == []
+    fresh_obj = fresh(torus)   # no poles ever: no HQD_poles group at all
+    a2 = addon.meshdata.MeshArrays(fresh_obj.data)
+    t2 = addon.meshdata.triangulate(a2)
+    s2 = addon.meshdata.SolverInput(a2, t2)
+    addon.meshdata.write_results(fresh_obj, addon.meshdata.MeshOutput(a2, t2, s2, real, mark_seams=False), "HQD")
+    assert fresh_obj.vertex_groups.get("HQD_poles") is None
+    assert fresh_obj.vertex_groups.get("HQD_zeros") is not None
 
 
 checks.run("genus 0: cube", genus0_cube)
@@ -291,4 +319,5 @@ checks.run("selection: invalid, in Object Mode", object_mode_selection)
 checks.run("UV map limit", uv_layer_full)
 checks.run("existing UV map name", existing_uv_name)
 checks.run("non-finite results", non_finite_results_are_refused)
+checks.run("poles: their own vertex group", poles_get_their_own_group)
 checks.finish()

@@ -69,6 +69,7 @@ expect param_no_out "param needs --out" -- "$hqd" param "$tmp/torus.obj" --loops
 expect param_bad_solver "fast or whitehead" -- "$hqd" param "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --solver best --out "$tmp/x.obj"
 expect param_bad_triangulation "intrinsic or clamp" -- "$hqd" foliate "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --triangulation flat
 expect param_bad_v "lsq or dual" -- "$hqd" param "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --v-method best --out "$tmp/x.obj"
+expect param_bad_poles "cones or error" -- "$hqd" param "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --poles keep --out "$tmp/x.obj"
 expect genus0 "genus 0" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json"
 expect open "open" -- "$hqd" foliate "$tmp/open.obj" --loops "$tmp/tri.json"
 expect nonmanifold "not manifold" -- "$hqd" foliate "$tmp/nonmanifold.obj" --loops "$tmp/tri.json"

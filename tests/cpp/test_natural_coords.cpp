@@ -16,6 +16,7 @@
 #include "hqd/intrinsic.h"
 #include "hqd/loop_search.h"
 #include "hqd/natural_coords.h"
+#include "hqd/parameterize.h"
 
 #include <algorithm>
 #include <chrono>
@@ -482,6 +483,77 @@ TEST(NaturalCoords, CoincidentZerosMergeIntoOneDoubleZero) {
 
 // F = |Delta i| / nu on the torus grid: every meridian edge has value 0, so the integration
 // crosses zero-valued edges everywhere and must keep u's gradient direction to stay exact.
+// A vertex pole the diffusion leaves (one prong: a leaf ends there) is a branch point of u like
+// a simple zero, and a cone point of the map of angle (2 - 1) pi = pi (ParameterizeOptions::
+// poles, NaturalCoordsOptions::vertex_poles_as_cones).  The GTP baseline leaves such poles on
+// procedural genus-2 surfaces with one loop: the UVs are a seamless disk through zeros and
+// poles, each pole is a cone point of index +1 and angle pi, the indices sum to 4 - 4g; with
+// PolePolicy::Error, and for natural_coordinates unless asked, poles are refused.
+TEST(NaturalCoords, PolesBecomeConePointsOfAnglePi) {
+  int cases = 0, cones_checked = 0;
+  for (int resolution : {8, 12, 16}) {
+    if (cases >= 1) break;
+    const auto L = test::load_tri_mesh(generate_surface({2, resolution}));
+    const Connectivity c = build_connectivity(L.mesh);
+    for (const auto& loops : test::loop_configurations(L.mesh, c, 2, 6, 7)) {
+      if (loops.size() != 1 || cases >= 1) continue;
+      ParameterizeOptions po;
+      po.foliate.diffusion.method = DiffusionMethod::Gtp;
+      po.foliate.diffusion.tolerance = 1e-6;
+      po.foliate.triangulation = Triangulation::Clamp;
+      const ParameterizeResult r = parameterize(L.mesh, L.report, loops, po);
+      const Classification& cl = r.foliation.singularities;
+      std::vector<int> poles;
+      for (const auto& p : cl.poles) {
+        ASSERT_FALSE(p.is_face) << "a pole face: the foliation is invalid";
+        poles.push_back(p.id);
+      }
+      if (poles.empty()) continue;
+      ++cases;
+      SCOPED_TRACE("resolution " + std::to_string(resolution) + ", " + std::to_string(poles.size()) + " poles");
+      EXPECT_EQ(cl.invalid_faces, 0);
+      expect_structure(L.mesh, r.foliation.conn, r.coords);
+      // Every pole is a cone point of index +1 at its vertex; with the zeros they sum to 4 - 4g.
+      std::vector<int> cone_poles;
+      int index_sum = 0;
+      for (const ZeroPoint& z : r.coords.zeros) {
+        index_sum += z.index;
+        if (z.index > 0) {
+          EXPECT_EQ(z.index, 1);
+          EXPECT_FALSE(z.in_face);
+          cone_poles.push_back(z.vertex);
+        }
+      }
+      std::sort(poles.begin(), poles.end());
+      std::sort(cone_poles.begin(), cone_poles.end());
+      EXPECT_EQ(cone_poles, poles);
+      EXPECT_EQ(index_sum, 4 - 4 * 2);
+      // The signed UV angles around a pole add up to pi (measured: also where a face next to it
+      // flips, as one of 6 does at resolution 8: a GTP foliation is not harmonic there).
+      for (const OutputZero& oz : r.coords.output_zeros)
+        if (oz.index == 1 && oz.members.size() == 1) {
+          EXPECT_NEAR(uv_angle_sum(r.foliation.conn, r.coords, oz.vertex), M_PI, 1e-6) << "pole at vertex " << oz.vertex;
+          ++cones_checked;
+        }
+      EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+        return w.find("cone points of angle pi") != std::string::npos;
+      }));
+      // Refused where not asked for.
+      ParameterizeOptions strict = po;
+      strict.poles = PolePolicy::Error;
+      EXPECT_THROW(parameterize(L.mesh, L.report, loops, strict), SolverError);
+      const auto& F = r.foliation.diffusion.values;
+      EXPECT_THROW(natural_coordinates(L.mesh, r.foliation.conn, F, cl.zeros, r.foliation.tau), InvalidInput);
+      NaturalCoordsOptions cones;
+      cones.vertex_poles_as_cones = true;
+      EXPECT_THROW(natural_coordinates(L.mesh, r.foliation.conn, F, cl.zeros, r.foliation.tau, cones), InvalidInput)
+          << "the poles must be listed with the zeros";
+    }
+  }
+  ASSERT_GT(cases, 0) << "GTP left no pole on these surfaces: the test needs a new case";
+  EXPECT_GT(cones_checked, 0) << "every pole merged with a zero: no cone angle checked";
+}
+
 TEST(NaturalCoords, ZeroValuedEdgesKeepTheGradientDirection) {
   const int nu = 16, nv = 8;
   const TriMesh mesh = make_torus(nu, nv);

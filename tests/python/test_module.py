@@ -186,6 +186,18 @@ def test_bad_loops_raise_named_errors(genus2):
         hqd.parameterize(V, F, loops, solver="nope")
     with pytest.raises(hqd.InvalidInput, match="triangulation"):
         hqd.parameterize(V, F, loops, triangulation="nope")
+    with pytest.raises(hqd.InvalidInput, match="poles must be 'cones' or 'error'"):
+        hqd.parameterize(V, F, loops, poles="keep")
+
+
+def test_poles_error_is_passed_through_and_changes_nothing_without_poles(genus2, genus2_result):
+    # The diffusion leaves no pole here, so refusing poles gives the same map; the option
+    # reaches the library on both bindings (ctypes sends it only when it is not the default).
+    V, F, loops = genus2
+    strict = hqd.parameterize(V, F, loops, tolerance=1e-6, poles="error")
+    assert np.array_equal(strict.corner_uv, genus2_result.corner_uv)
+    assert np.array_equal(strict.zero_indices, genus2_result.zero_indices)
+    assert (genus2_result.zero_indices < 0).all()
 
 
 def test_solver_error_when_the_diffusion_is_cut_short(genus2):

@@ -8,7 +8,9 @@
 // In:  a closed triangulation -- a mesh with its connectivity, or any connectivity with one
 //      length per edge (e.g. an intrinsic Delaunay triangulation, intrinsic.h, which has no 3D
 //      embedding and may join two vertices by several edges) -- a pole-free harmonic foliation F
-//      (one value per edge, as returned by `foliate`) and its zeros.
+//      (one value per edge, as returned by `foliate`) and its zeros (or, with
+//      NaturalCoordsOptions::vertex_poles_as_cones, one whose vertex poles are taken as cone
+//      points like the zeros, listed with them).
 // Out: `NaturalCoordsResult`: per-corner UVs of the INPUT faces, the seam (input edges of the
 //      cut graph), the transition z' = s z + c (s = +-1) of every seam arc, the zeros, metrics.
 //
@@ -179,6 +181,13 @@ struct NaturalCoordsOptions {
   std::vector<double> dual_weights;  ///< VMethod::Dual: #E Hodge-star weights alpha, the ones F is
                                      ///< harmonic for (FoliateResult::alpha); empty: cotangent
                                      ///< weights, non-positive ones clamped as `foliate` does by default
+  /// Vertex poles of F (index +1, one prong: a leaf ends there) are taken like the zeros: a
+  /// branch point of u (once around, u -> -u + c), a leaf of the cut, a cone point of the map of
+  /// angle (2 - 1) pi = pi; they must then be listed in `zeros` with the zeros.  A foliation the
+  /// diffusion left with poles is not harmonic (Sec. 4), so the map is conformal away from the
+  /// cone points but has more of them than 4g - 4.  false: poles are refused (InvalidInput).
+  /// Pole faces (broken triangle inequalities) are always refused.
+  bool vertex_poles_as_cones = false;
 };
 
 /// Quality of a UV map on a mesh (ALGORITHM.md Sec. 6).  K = s1 / s2 of each face's Jacobian
@@ -271,9 +280,11 @@ struct NaturalCoordsResult {
 /// \param conn   build_connectivity(mesh)
 /// \param F      #E foliation values, valid on every face, no poles (a `foliate` result)
 /// \param zeros  the zeros of F, e.g. FoliateResult::singularities.zeros; must equal what
-///               classify(conn, F, tau) finds
+///               classify(conn, F, tau) finds (with opts.vertex_poles_as_cones: its zeros and
+///               its poles)
 /// \param tau    tight-corner / zero-value tolerance used for F (FoliateResult::tau)
-/// \pre mesh closed manifold of genus >= 1; F finite, >= 0 and valid; no poles.
+/// \pre mesh closed manifold of genus >= 1; F finite, >= 0 and valid; no poles (see
+///      NaturalCoordsOptions::vertex_poles_as_cones).
 /// \throw InvalidInput on sizes that do not match, a non-finite or invalid F, poles, zeros that
 ///        do not match F, a degenerate (all-zero) zero face, a negative coincidence_tolerance,
 ///        or (VMethod::Dual) dual_weights of the wrong size or not positive and finite.

@@ -9,8 +9,16 @@
 // Out: `ParameterizeResult`: the mesh checks, the loops used, the foliation, the UVs per corner
 //      of the input's triangles, the zeros and the report (report.h renders it as JSON).
 // Errors are the library's (errors.h): InvalidInput / TopologyError for a bad mesh or loops
-// (the message names the problem), SolverError if the foliation keeps a pole or the natural
-// coordinates fail, Cancelled if the progress callback returns false.
+// (the message names the problem), SolverError if the natural coordinates fail (or, with
+// PolePolicy::Error, the foliation keeps a pole), Cancelled if the progress callback returns false.
+//
+// Poles.  The three-step diffusion is meant to end pole-free, and does on every shared mesh
+// but two stress meshes (README Status).  A vertex pole it leaves (a stuck 1-prong point) is
+// a cone point of the natural coordinates like a zero, of angle pi instead of 3 pi, and the map
+// is conformal everywhere else (F is balanced at every other vertex): by default the UVs are
+// made and a warning names the poles (PolePolicy::Cones); PolePolicy::Error refuses, as before.
+// Poles of a run that did not converge (move cap, a deferred move) are unfinished work, and
+// poles inside faces break the natural coordinates: both are always a SolverError.
 #pragma once
 
 #include "hqd/loop_search.h"
@@ -24,8 +32,14 @@
 
 namespace hqd {
 
+enum class PolePolicy {
+  Cones,  ///< vertex poles a converged diffusion leaves become cone points of angle pi, with a warning (default)
+  Error,  ///< SolverError naming them
+};
+
 struct ParameterizeOptions {
   FoliateOptions foliate;        ///< diffusion method, tolerance, move cap, progress callback
+  PolePolicy poles = PolePolicy::Cones;  ///< what to do with poles the diffusion leaves (above)
   NaturalCoordsOptions coords;   ///< v method and the natural coordinates' tolerances
   AutoLoopOptions auto_loops;    ///< used when no loops are given
   /// Vertex pairs the seam must not use: the diagonals a caller added to split its quads and

@@ -65,7 +65,7 @@ class Result:
     corner_uv: np.ndarray        # (F, 3, 2) float64, natural units (a loop of weight w has u-period w)
     corner_uv_unit: np.ndarray   # (F, 3, 2) float64, scaled into the unit square, aspect kept
     zero_vertices: np.ndarray    # (Z,) int64, the vertex that carries each zero (cone point)
-    zero_indices: np.ndarray     # (Z,) int64, -1 simple zero, -2 double zero, ...
+    zero_indices: np.ndarray     # (Z,) int64, -1 simple zero, -2 double zero, ...; +1 a pole (poles="cones")
     zero_positions: np.ndarray   # (Z, 3) float64, the zero's exact position (inside a face or a vertex)
     seam_edges: np.ndarray       # (S, 2) int64, vertex pairs of the cut
     edges: np.ndarray            # (E, 2) int64, every edge of the triangle mesh
@@ -90,6 +90,7 @@ def parameterize(
     uncut_edges=None,
     triangulation: str = "auto",
     solver: str = "fast",
+    poles: str = "cones",
     progress: Optional[Callable[[str, float], Optional[bool]]] = None,
 ) -> Result:
     """Global conformal parameterization of a closed triangle mesh of genus >= 1.
@@ -109,6 +110,9 @@ def parameterize(
         triangulation, non-positive weights clamped).
     solver: "fast" (Whitehead moves plus sparse solves with the combinatorics frozen; default)
         or "whitehead" (the paper's moves only).
+    poles: what to do with poles the diffusion leaves (it is meant to leave none): "cones"
+        (default: each becomes a cone point of angle pi in the UVs, listed with the zeros with
+        index +1, and `warnings` names them) or "error" (raise SolverError).
     progress: progress(stage, fraction) -> None/True to go on, False to cancel (raises Cancelled).
     """
     if loops is not None:
@@ -123,7 +127,7 @@ def parameterize(
         vertices, triangles, loops, weights,
         auto_mode=auto_mode, v_method=v_method, diffusion=diffusion, tolerance=float(tolerance),
         max_moves=int(max_moves), uncut_edges=uncut_edges, triangulation=triangulation, solver=solver,
-        progress=progress,
+        poles=poles, progress=progress,
     )
     return Result(
         corner_uv=d["corner_uv"],

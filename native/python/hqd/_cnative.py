@@ -201,7 +201,7 @@ class _Interrupt:
 
 def parameterize(vertices, triangles, loops=None, weights=None, *, auto_mode="handles", v_method="lsq",
                  diffusion="three-step", tolerance=1e-7, max_moves=0, uncut_edges=None, triangulation="auto",
-                 solver="fast", progress=None):
+                 solver="fast", poles="cones", progress=None):
     arrays, mesh = _mesh(vertices, triangles)
     if loops is None:
         flat = sizes = None
@@ -221,11 +221,14 @@ def parameterize(vertices, triangles, loops=None, weights=None, *, auto_mode="ha
     tolerance = _float("tolerance", tolerance)
     if not (tolerance > 0.0 and math.isfinite(tolerance)):
         raise InvalidInput("tolerance must be positive and finite")   # JSON has no inf or nan
-    options = json.dumps({"auto_mode": _str("auto_mode", auto_mode), "v_method": _str("v_method", v_method),
-                          "diffusion": _str("diffusion", diffusion), "tolerance": tolerance,
-                          "max_moves": _int("max_moves", max_moves, 64),
-                          "triangulation": _str("triangulation", triangulation),
-                          "solver": _str("solver", solver)}).encode()
+    options = {"auto_mode": _str("auto_mode", auto_mode), "v_method": _str("v_method", v_method),
+               "diffusion": _str("diffusion", diffusion), "tolerance": tolerance,
+               "max_moves": _int("max_moves", max_moves, 64),
+               "triangulation": _str("triangulation", triangulation),
+               "solver": _str("solver", solver)}
+    if _str("poles", poles) != "cones":   # sent only when asked for: a library older than it still serves the default
+        options["poles"] = poles
+    options = json.dumps(options).encode()
     raised = []
     interrupt = _Interrupt()
 
