@@ -17,9 +17,12 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
     o.triangulation = Triangulation::Clamp;
     FoliateResult c = foliate(mesh, report, loops, o);
     const size_t clamped_poles = c.singularities.poles.size();
-    // The clamped run is kept only if it is better: fewer poles (seahorse_50k from its handles:
-    // 27 intrinsic against 44 clamped, so the intrinsic run stays).
-    FoliateResult& kept = clamped_poles < poles ? c : r;
+    // The clamped run is kept only where it leaves no pole.  Otherwise the intrinsic run, on
+    // positive weights and so the more conformal map, stays, its poles made cone points by
+    // parameterize() (seahorse_50k from its handles: 27 intrinsic poles against 44 clamped;
+    // wheel_28k: 3 against 2, the intrinsic map qc p95 1.64 and 85 flipped faces against 5.19
+    // and 333).
+    FoliateResult& kept = clamped_poles == 0 ? c : r;
     kept.warnings.insert(kept.warnings.begin(),
                          "the diffusion on the intrinsic Delaunay triangulation left " + std::to_string(poles) +
                              (&kept == &c ? " poles; the input triangulation with clamped weights was used"

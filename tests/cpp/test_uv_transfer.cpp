@@ -177,7 +177,7 @@ namespace {
 // weights.  (Flipping edges in place, as test_intrinsic.cpp does, changes the surface: creases
 // that no triangulation undoes.)  New vertices come after the old ones, whose ids stay.  (Split
 // nearer an end, the diffusion can end with poles on either triangulation: see
-// Pipeline.AutoKeepsTheRunWithFewerPoles.)
+// Pipeline.AutoKeepsTheClampedRunOnlyWhereItIsPoleFree.)
 TriMesh split_copy(TriMesh m, unsigned seed, double at = 0.3) {
   std::mt19937 rng(seed);
   std::vector<TriMesh::EdgeHandle> chosen;
@@ -333,11 +333,13 @@ TEST(UvTransfer, SharedMeshComesBackAsOneDisk) {
 }
 
 // Triangulation::Auto (pipeline.h): when the intrinsic diffusion leaves poles it is redone on the
-// input triangulation with clamped weights, and the run with fewer poles is kept (the intrinsic
-// one on a tie).  Two slivered copies of the genus-2 surface (a third of the edges split at 2%,
-// the moves capped so that both runs end with what they have) where the two triangulations
-// disagree: seed 13 leaves poles only on the intrinsic one, seed 14 more on the clamped one.
-TEST(Pipeline, AutoKeepsTheRunWithFewerPoles) {
+// input triangulation with clamped weights, and the clamped run is kept only if it leaves none
+// (else the intrinsic one, the more conformal, whose poles parameterize() makes cone points).
+// Two slivered copies of the genus-2 surface (a third of the edges split at 2%, the moves
+// capped so that both runs end with what they have) where the two triangulations disagree:
+// seed 13 leaves poles only on the intrinsic one, seed 14 more on the clamped one.  (Fewer but
+// some poles on the clamped one: wheel_28k from its handles, 3 against 2, too slow for here.)
+TEST(Pipeline, AutoKeepsTheClampedRunOnlyWhereItIsPoleFree) {
   bool kept_clamped = false, kept_intrinsic = false;
   for (unsigned seed : {13u, 14u}) {
     const auto L = test::load_tri_mesh(split_copy(generate_surface({2, 12}), seed, 0.02));
@@ -357,7 +359,7 @@ TEST(Pipeline, AutoKeepsTheRunWithFewerPoles) {
     ASSERT_GT(poles_in, 0u) << name << ": the fixture no longer leaves intrinsic poles";
     ASSERT_NE(poles_in, poles_cl) << name;
     ASSERT_FALSE(au.warnings.empty()) << name;
-    if (poles_cl < poles_in) {
+    if (poles_cl == 0) {
       kept_clamped = true;
       EXPECT_FALSE(au.intrinsic) << name;
       EXPECT_EQ(au.singularities.poles.size(), poles_cl) << name;

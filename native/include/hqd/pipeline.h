@@ -18,8 +18,9 @@
 // computes the natural coordinates there and writes them back onto the input (uv_transfer.h).
 // On a Delaunay input no flip is made and the result is bit-identical to Clamp.
 // `Triangulation::Auto` (the default) is IntrinsicDelaunay; when its diffusion leaves poles it
-// is redone as Clamp, and whichever run has fewer poles is returned (the intrinsic one on a tie),
-// with a warning.  Measured on the shared meshes (docs/algorithm-notes.md Sec. 7), the intrinsic
+// is redone as Clamp, and the clamped run is returned only if it has no pole, else the intrinsic
+// one (the more conformal; parameterize() makes its poles cone points, parameterize.h), with a
+// warning.  Measured on the shared meshes (docs/algorithm-notes.md Sec. 7), the intrinsic
 // triangulation is the more conformal wherever the input is far from Delaunay (genus3_7k
 // qc_mean 1.27 -> 1.06); on slivers (intrinsic weights down to 1e-5) its diffusion can stall
 // with poles where the clamped one does not.
@@ -38,7 +39,7 @@
 namespace hqd {
 
 enum class Triangulation {
-  Auto,               ///< IntrinsicDelaunay, or Clamp where that has fewer poles (default; see below)
+  Auto,               ///< IntrinsicDelaunay, or Clamp where only that is pole-free (default; see below)
   IntrinsicDelaunay,  ///< diffuse on the intrinsic Delaunay triangulation, carry the result back
   Clamp,              ///< diffuse on the input triangulation, non-positive weights clamped
 };

@@ -104,8 +104,8 @@ def parameterize(
     diffusion: "three-step" (the paper's Algorithm 2) or "gtp" (the baseline).
     tolerance: relative step tolerance of the diffusion; max_moves: move cap (0: default).
     uncut_edges: (K, 2) vertex pairs the seam must not use (e.g. diagonals added to split quads).
-    triangulation: "auto" (default: "intrinsic", or "clamp" where that leaves poles or puts the
-        seam on an uncut edge), "intrinsic" (the whole pipeline on the intrinsic Delaunay
+    triangulation: "auto" (default: "intrinsic", or "clamp" where only that is pole-free or the
+        intrinsic seam runs on an uncut edge), "intrinsic" (the whole pipeline on the intrinsic Delaunay
         triangulation, UVs written back onto the input's faces) or "clamp" (the input
         triangulation, non-positive weights clamped).
     solver: "fast" (Whitehead moves plus sparse solves with the combinatorics frozen; default)
