@@ -477,9 +477,14 @@ class MeshOutput:
             raise ValueError("hqd returned %d zero indices for %d zeros" % (len(index), len(zeros)))
         ok = (zeros >= 0) & (zeros < len(solver_input.to_mesh))
         self.dropped_zeros = int((~ok).sum())
-        # Blender vertices: the zeros, and the poles the diffusion left (cone points of angle pi).
-        self.zero_vertices = np.unique(solver_input.to_mesh[zeros[ok & (index < 0)]])
-        self.pole_vertices = np.unique(solver_input.to_mesh[zeros[ok & (index > 0)]])
+        # Blender vertices by the summed index of what sits there: the zeros (< 0), the poles the
+        # diffusion left (> 0, cone points of angle pi); a pole merged with a zero (0) is neither.
+        where = solver_input.to_mesh[zeros[ok]]
+        verts, inverse = np.unique(where, return_inverse=True)
+        total = np.zeros(len(verts), dtype=np.int64)
+        np.add.at(total, inverse, index[ok])
+        self.zero_vertices = verts[total < 0]
+        self.pole_vertices = verts[total > 0]
 
         values = np.asarray(result.edge_values, dtype=np.float64).reshape(-1)
         lib_edges = np.asarray(result.edges, dtype=np.int64).reshape(-1, 2)

@@ -394,7 +394,7 @@ def _summary(job, output):
     uv = r.report.get("uv", {}) if isinstance(r.report, dict) else {}
     mesh = r.report.get("mesh", {}) if isinstance(r.report, dict) else {}
     zero_index_sum = int(sum(int(i) for i in r.zero_indices))
-    n_poles = int(sum(1 for i in r.zero_indices if int(i) > 0))   # cone points the diffusion left as poles
+    n_poles = int(sum(1 for i in r.zero_indices if int(i) > 0))   # poles the diffusion left, made cone points
     source = {"SELECTED": "selected", "SEAMS": "seams", "AUTO": "automatic"}[job.source]
     qc = uv.get("qc_mean")
     message = "HQD: genus %s, %d loops (%s), %d zeros%s (index sum %d), qc mean %s, %s flipped, %.1f s" % (

@@ -16,7 +16,8 @@
 // --poles: what param does with poles the diffusion leaves: cones (default; cone points of angle
 // pi in the UVs, with a warning) or error.
 // Exit codes: 0 ok, 2 bad input (one line "error: ..." on stderr), 1 the solver did not reach a
-// result (param --poles error: poles left after the diffusion) or an internal error.
+// result (param: poles left by a diffusion that did not converge, poles inside faces, or any
+// pole with --poles error) or an internal error.
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"

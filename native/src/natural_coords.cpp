@@ -1555,10 +1555,11 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
   const Classification cls = classify(conn, F, tau);
   if (cls.invalid_faces > 0) throw InvalidInput("the foliation breaks a triangle inequality on " + str(cls.invalid_faces) + " faces");
   for (const auto& p : cls.poles)
-    if (p.is_face || !opts.vertex_poles_as_cones)
-      throw InvalidInput("the foliation has " + str(static_cast<int>(cls.poles.size())) + " poles (first: " +
-                         (p.is_face ? "face " : "vertex ") + str(p.id) +
-                         "); natural coordinates need a pole-free harmonic foliation");
+    if (p.is_face || p.index != 1 || !opts.vertex_poles_as_cones)
+      throw InvalidInput("the foliation has " + str(static_cast<int>(cls.poles.size())) + " poles (" +
+                         (p.is_face ? "face " : "vertex ") + str(p.id) + ", index " + str(p.index) +
+                         (opts.vertex_poles_as_cones ? "; only one-prong vertex poles, index 1, can be cone points)"
+                                                     : "); natural coordinates need a pole-free harmonic foliation"));
   {
     // With vertex_poles_as_cones the poles are cone points like the zeros (checked above: vertex ones).
     auto key = [](const Singularity& s) { return std::make_tuple(s.is_face, s.id, s.index); };

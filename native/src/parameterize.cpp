@@ -52,13 +52,10 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   const FoliateResult& fr = r.foliation;
   const bool on_working = fr.intrinsic && !fr.working.flips.empty();
   const auto& s = on_working ? fr.working_singularities : fr.singularities;
-  // The cone points of the map: the zeros, and (PolePolicy::Cones) the vertex poles.
+  // The cone points of the map: the zeros, and (PolePolicy::Cones, poles_can_be_cones) the poles.
   std::vector<Singularity> cones = s.zeros;
-  int face_poles = 0;
-  for (const auto& p : s.poles) {
-    if (p.is_face) ++face_poles;
-    else if (opts.poles == PolePolicy::Cones) cones.push_back(p);
-  }
+  const bool mapped = opts.poles == PolePolicy::Cones && poles_can_be_cones(fr);
+  if (mapped) cones.insert(cones.end(), s.poles.begin(), s.poles.end());
   if (!s.poles.empty()) {
     // Where they are, so that loops can be moved away from them: input vertex ids (the working
     // triangulation has the same vertices; its faces are not the input's).
@@ -72,18 +69,23 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
       }
     }
     const int more = static_cast<int>(s.poles.size()) - in_faces - shown;
-    if (shown) where = "at vertices " + where + (more > 0 ? " and " + std::to_string(more) + " more" : "");
+    if (shown)
+      where = (shown + more == 1 ? "at vertex " : "at vertices ") + where +
+              (more > 0 ? " and " + std::to_string(more) + " more" : "");
     if (in_faces) where += (shown ? "; " : "") + std::to_string(in_faces) + " inside faces";
-    // Only a converged run's poles are stuck ones; an unconverged run's are unfinished work.
+    // Only a converged run's one-prong vertex poles are stuck points of a balanced foliation; an
+    // unconverged run's are unfinished work, and a pole face breaks the integration.
     const bool converged = fr.diffusion.converged;
-    if (opts.poles == PolePolicy::Error || face_poles > 0 || !converged)
+    if (!mapped)
       throw SolverError(std::to_string(s.poles.size()) + " poles remain after the diffusion (" + where + ")" +
                         (converged ? "" : ", which did not converge") +
                         ": the foliation is not harmonic, no natural coordinates");
     // The foliation's warning says how many remain; this one says where and what they become.
-    r.warnings.push_back(std::to_string(s.poles.size()) + (s.poles.size() == 1 ? " pole (" : " poles (") + where +
-                         ") made cone points of angle pi in the UVs, besides the zeros; moving or adding loops "
-                         "there, or another loop mode, may avoid " + (s.poles.size() == 1 ? "it" : "them"));
+    const bool one = s.poles.size() == 1;
+    r.warnings.push_back(std::to_string(s.poles.size()) + (one ? " pole (" : " poles (") + where + ") made " +
+                         (one ? "a cone point" : "cone points") +
+                         " of angle pi in the UVs, besides the zeros; moving or adding loops there, or another loop "
+                         "mode, may avoid " + (one ? "it" : "them"));
   }
   announce(opts, "natural coordinates", 0.0);
   NaturalCoordsOptions co = opts.coords;

@@ -5,6 +5,15 @@
 
 namespace hqd {
 
+bool poles_can_be_cones(const FoliateResult& r) {
+  const auto& s = r.intrinsic && !r.working.flips.empty() ? r.working_singularities : r.singularities;
+  if (s.poles.empty()) return true;
+  if (!r.diffusion.converged) return false;
+  for (const auto& p : s.poles)
+    if (p.is_face || p.index != 1) return false;
+  return true;
+}
+
 FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
                       const FoliateOptions& opts) {
   if (opts.triangulation == Triangulation::Auto) {
@@ -17,12 +26,12 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
     o.triangulation = Triangulation::Clamp;
     FoliateResult c = foliate(mesh, report, loops, o);
     const size_t clamped_poles = c.singularities.poles.size();
-    // The clamped run is kept only where it leaves no pole.  Otherwise the intrinsic run, on
-    // positive weights and so the more conformal map, stays, its poles made cone points by
-    // parameterize() (seahorse_50k from its handles: 27 intrinsic poles against 44 clamped;
-    // wheel_28k: 3 against 2, the intrinsic map qc p95 1.64 and 85 flipped faces against 5.19
-    // and 333).
-    FoliateResult& kept = clamped_poles == 0 ? c : r;
+    // The clamped run is kept where it leaves no pole, or where only its poles can be cone points
+    // of the map (parameterize.h).  Otherwise the intrinsic run, on positive weights and so the
+    // more conformal map, stays (seahorse_50k from its handles: 27 intrinsic poles against 44
+    // clamped; wheel_28k: 3 against 2, both mappable, the intrinsic map qc p95 1.64 and 85
+    // flipped faces against 5.19 and 333).
+    FoliateResult& kept = clamped_poles == 0 || (!poles_can_be_cones(r) && poles_can_be_cones(c)) ? c : r;
     kept.warnings.insert(kept.warnings.begin(),
                          "the diffusion on the intrinsic Delaunay triangulation left " + std::to_string(poles) +
                              (&kept == &c ? " poles; the input triangulation with clamped weights was used"

@@ -279,7 +279,8 @@ def non_finite_results_are_refused():
 
 def poles_get_their_own_group():
     """Cone points of index +1 (poles the diffusion left, made cone points by the library) go
-    to HQD_poles, the zeros to HQD_zeros; a later run without poles empties HQD_poles."""
+    to HQD_poles, the zeros to HQD_zeros, a pole merged with a zero (summed index 0) to neither;
+    a later run without poles empties HQD_poles."""
     obj = fresh(torus)
     me = obj.data
     arrays = addon.meshdata.MeshArrays(me)
@@ -287,7 +288,8 @@ def poles_get_their_own_group():
     si = addon.meshdata.SolverInput(arrays, tri)
     real = hqd.parameterize(si.vertices, si.triangles, uncut_edges=si.uncut_edges)
     fields = {k: getattr(real, k) for k in ("corner_uv_unit", "edges", "edge_values", "seam_edges")}
-    with_pole = types.SimpleNamespace(zero_vertices=np.array([3, 5]), zero_indices=np.array([-1, 1]), **fields)
+    with_pole = types.SimpleNamespace(zero_vertices=np.array([3, 5, 7, 7]), zero_indices=np.array([-1, 1, 1, -1]),
+                                      **fields)
     out = addon.meshdata.MeshOutput(arrays, tri, si, with_pole, mark_seams=False)
     addon.meshdata.write_results(obj, out, "HQD")
     assert common.group_vertices(obj, "HQD_zeros") == [int(si.to_mesh[3])]

@@ -481,8 +481,6 @@ TEST(NaturalCoords, CoincidentZerosMergeIntoOneDoubleZero) {
             << d.metrics.flipped_faces << ", transition " << d.metrics.seam_transition_error_max << "\n";
 }
 
-// F = |Delta i| / nu on the torus grid: every meridian edge has value 0, so the integration
-// crosses zero-valued edges everywhere and must keep u's gradient direction to stay exact.
 // A vertex pole the diffusion leaves (one prong: a leaf ends there) is a branch point of u like
 // a simple zero, and a cone point of the map of angle (2 - 1) pi = pi (ParameterizeOptions::
 // poles, NaturalCoordsOptions::vertex_poles_as_cones).  The GTP baseline leaves such poles on
@@ -536,8 +534,9 @@ TEST(NaturalCoords, PolesBecomeConePointsOfAnglePi) {
           ++cones_checked;
         }
       EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
-        return w.find("cone points of angle pi") != std::string::npos;
-      }));
+        return w.find(" of angle pi in the UVs") != std::string::npos &&
+               (w.find("cone points") != std::string::npos || w.find("a cone point") != std::string::npos);
+      })) << "no warning names the poles made cone points";
       // Refused where not asked for.
       ParameterizeOptions strict = po;
       strict.poles = PolePolicy::Error;
@@ -554,6 +553,8 @@ TEST(NaturalCoords, PolesBecomeConePointsOfAnglePi) {
   EXPECT_GT(cones_checked, 0) << "every pole merged with a zero: no cone angle checked";
 }
 
+// F = |Delta i| / nu on the torus grid: every meridian edge has value 0, so the integration
+// crosses zero-valued edges everywhere and must keep u's gradient direction to stay exact.
 TEST(NaturalCoords, ZeroValuedEdgesKeepTheGradientDirection) {
   const int nu = 16, nv = 8;
   const TriMesh mesh = make_torus(nu, nv);

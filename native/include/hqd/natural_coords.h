@@ -186,7 +186,9 @@ struct NaturalCoordsOptions {
   /// angle (2 - 1) pi = pi; they must then be listed in `zeros` with the zeros.  A foliation the
   /// diffusion left with poles is not harmonic (Sec. 4), so the map is conformal away from the
   /// cone points but has more of them than 4g - 4.  false: poles are refused (InvalidInput).
-  /// Pole faces (broken triangle inequalities) are always refused.
+  /// Pole faces (broken triangle inequalities) and vertex poles of index 2 or more (u extremal
+  /// there) are always refused.  A pole merged with a coincident simple zero (stage 5) gives an
+  /// output zero of index 0: a regular point of the map.
   bool vertex_poles_as_cones = false;
 };
 
@@ -221,7 +223,7 @@ struct ZeroPoint {
                          ///< (merged: the group's vertex), or (snapped) the corner it sits at
   bool snapped = false;  ///< in_face, but a tripod value is below zero_snap_tolerance: treated as a
                          ///< zero at corner `vertex` (the face is not split)
-  int index = -1;        ///< -1 simple zero, -2 double zero, ...
+  int index = -1;        ///< -1 simple zero, -2 double zero, ...; +1 a pole (vertex_poles_as_cones)
   std::array<double, 3> barycentric{1.0, 0.0, 0.0};  ///< in_face: Gergonne rule (snapped: 1 at
                                                      ///< `vertex`; merged: the point where the
                                                      ///< group's prongs meet, see stage 5), in
@@ -238,7 +240,8 @@ struct ZeroPoint {
 /// sit (the cone point of the flat metric |du + i dv|, cone angle (2 - index) pi).
 struct OutputZero {
   int vertex = -1;           ///< input vertex (on the seam)
-  int index = -1;            ///< sum of the members' indices (-2 for two simple zeros merged)
+  int index = -1;            ///< sum of the members' indices (-2 for two simple zeros merged; +1 a pole
+                             ///< taken as a cone, 0 a pole merged with a simple zero: a regular point)
   std::vector<int> members;  ///< indices into NaturalCoordsResult::zeros, ascending
   std::array<double, 2> uv{0.0, 0.0};  ///< its UV in the chart of one corner of `vertex`
 };

@@ -18,9 +18,9 @@
 // computes the natural coordinates there and writes them back onto the input (uv_transfer.h).
 // On a Delaunay input no flip is made and the result is bit-identical to Clamp.
 // `Triangulation::Auto` (the default) is IntrinsicDelaunay; when its diffusion leaves poles it
-// is redone as Clamp, and the clamped run is returned only if it has no pole, else the intrinsic
-// one (the more conformal; parameterize() makes its poles cone points, parameterize.h), with a
-// warning.  Measured on the shared meshes (docs/algorithm-notes.md Sec. 7), the intrinsic
+// is redone as Clamp, and the clamped run is returned if it has no pole, or if only its poles
+// can be cone points of the map (poles_can_be_cones; parameterize.h), else the intrinsic one,
+// the more conformal, with a warning.  Measured on the shared meshes (docs/algorithm-notes.md Sec. 7), the intrinsic
 // triangulation is the more conformal wherever the input is far from Delaunay (genus3_7k
 // qc_mean 1.27 -> 1.06); on slivers (intrinsic weights down to 1e-5) its diffusion can stall
 // with poles where the clamped one does not.
@@ -76,6 +76,11 @@ struct FoliateResult {
 /// \throw InvalidInput / TopologyError for bad loops, Cancelled from the progress callback.
 FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
                       const FoliateOptions& opts = {});
+
+/// Whether the poles `foliate` left can be cone points of the map (parameterize.h,
+/// PolePolicy::Cones): the diffusion converged and every pole is a vertex of index +1 (one
+/// prong).  True when there is no pole.  Counted on the triangulation the diffusion ran on.
+bool poles_can_be_cones(const FoliateResult& r);
 
 /// Position of a singularity: the vertex, or the face's centroid.
 std::array<double, 3> singularity_position(const TriMesh& mesh, const Connectivity& c, const Singularity& s);

@@ -110,9 +110,10 @@ def parameterize(
         triangulation, non-positive weights clamped).
     solver: "fast" (Whitehead moves plus sparse solves with the combinatorics frozen; default)
         or "whitehead" (the paper's moves only).
-    poles: what to do with poles the diffusion leaves (it is meant to leave none): "cones"
-        (default: each becomes a cone point of angle pi in the UVs, listed with the zeros with
-        index +1, and `warnings` names them) or "error" (raise SolverError).
+    poles: what to do with poles a converged diffusion leaves (it is meant to leave none):
+        "cones" (default: each one-prong vertex pole becomes a cone point of angle pi in the UVs,
+        listed with the zeros with index +1, and `warnings` names them) or "error" (raise
+        SolverError).  Poles of a run that did not converge, or inside faces, always raise.
     progress: progress(stage, fraction) -> None/True to go on, False to cancel (raises Cancelled).
     """
     if loops is not None:
