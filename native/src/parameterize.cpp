@@ -47,6 +47,15 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   r.foliation = foliate(mesh, report, r.loops, opts.foliate);
   r.warnings = r.foliation.warnings;
   if (!shortfall.empty()) r.warnings.insert(r.warnings.begin(), shortfall);
+  // Auto's redo on the input triangulation (below) is given the loops found, so it says nothing
+  // about how they were found: that is added back here, before why it was redone.
+  auto redone_on_input = [&](ParameterizeResult& clamped, const std::string& why) {
+    clamped.automatic_loops = r.automatic_loops;
+    clamped.warnings.insert(clamped.warnings.begin(), why);
+    if (!shortfall.empty()) clamped.warnings.insert(clamped.warnings.begin(), shortfall);
+    clamped.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return std::move(clamped);
+  };
   // With flips, the natural coordinates are computed where the foliation lives (the intrinsic
   // triangulation) and written back onto the input's faces (uv_transfer.h).
   const FoliateResult& fr = r.foliation;
@@ -119,12 +128,8 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
       ParameterizeOptions o = opts;
       o.foliate.triangulation = Triangulation::Clamp;
       ParameterizeResult clamped = parameterize(mesh, report, r.loops, o);
-      clamped.automatic_loops = r.automatic_loops;
-      clamped.warnings.insert(clamped.warnings.begin(),
-                              std::string("natural coordinates on the intrinsic Delaunay triangulation failed (") + e.what() +
-                                  "); the input triangulation with clamped weights was used");
-      clamped.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return clamped;
+      return redone_on_input(clamped, std::string("natural coordinates on the intrinsic Delaunay triangulation failed (") +
+                                          e.what() + "); the input triangulation with clamped weights was used");
     }
     std::vector<int> zero_vertices;
     for (const auto& z : w.output_zeros) zero_vertices.push_back(z.vertex);
@@ -160,12 +165,9 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
       ParameterizeOptions o = opts;
       o.foliate.triangulation = Triangulation::Clamp;
       ParameterizeResult clamped = parameterize(mesh, report, r.loops, o);
-      clamped.automatic_loops = r.automatic_loops;
-      clamped.warnings.insert(clamped.warnings.begin(),
-                              "the seam from the intrinsic Delaunay triangulation ran along " + std::to_string(crossed) +
-                                  " edges marked uncut; the input triangulation with clamped weights was used");
-      clamped.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return clamped;
+      return redone_on_input(clamped, "the seam from the intrinsic Delaunay triangulation ran along " +
+                                          std::to_string(crossed) +
+                                          " edges marked uncut; the input triangulation with clamped weights was used");
     }
     if (crossed > 0)
       r.warnings.push_back("the seam runs along " + std::to_string(crossed) + " of the edges marked uncut");
