@@ -394,16 +394,17 @@ def _summary(job, output):
     uv = r.report.get("uv", {}) if isinstance(r.report, dict) else {}
     mesh = r.report.get("mesh", {}) if isinstance(r.report, dict) else {}
     zero_index_sum = int(sum(int(i) for i in r.zero_indices))
-    n_poles = int(sum(1 for i in r.zero_indices if int(i) > 0))   # poles the diffusion left, made cone points
+    n_poles = len(output.pole_vertices)   # poles the diffusion left that are cone points of the map
     source = {"SELECTED": "selected", "SEAMS": "seams", "AUTO": "automatic"}[job.source]
     qc = uv.get("qc_mean")
     message = "HQD: genus %s, %d loops (%s), %d zeros%s (index sum %d), qc mean %s, %s flipped, %.1f s" % (
-        mesh.get("genus", "?"), len(r.loops), source, len(r.zero_vertices) - n_poles,
+        mesh.get("genus", "?"), len(r.loops), source, int(sum(1 for i in r.zero_indices if int(i) < 0)),
         " and %d pole%s" % (n_poles, "" if n_poles == 1 else "s") if n_poles else "", zero_index_sum,
         "%.4g" % qc if isinstance(qc, (int, float)) else "?", uv.get("flipped_faces", "?"),
         job.seconds)
     return {"ok": True, "kind": "ok", "message": message, "genus": mesh.get("genus"),
-            "loops": len(r.loops), "loop_source": source, "zeros": len(r.zero_vertices) - n_poles, "poles": n_poles,
+            "loops": len(r.loops), "loop_source": source, "zeros": int(sum(1 for i in r.zero_indices if int(i) < 0)),
+            "poles": n_poles,
             "pole_vertices": output.pole_vertices.tolist(),
             "zero_vertices": output.zero_vertices.tolist(), "index_sum": zero_index_sum,
             "qc_mean": qc, "flipped_faces": uv.get("flipped_faces"), "seconds": job.seconds,

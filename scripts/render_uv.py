@@ -1,5 +1,6 @@
 # Renders `hqd param` output for the docs: the OBJ with its UVs under a checker texture, the
-# zeros (cone points) of the report as small spheres (red: simple, orange: double or higher).
+# zeros (cone points) of the report as small spheres (red: simple, orange: double or higher,
+# green: poles the diffusion left, made cone points of angle pi).
 #   blender -b --factory-startup --python-exit-code 1 -P scripts/render_uv.py -- \
 #       OUT.obj REPORT.json IMAGE.png [--view=AXIS] [--up AXIS] [--checker N]   (AXIS: X, -X, Y, ...)
 # The camera looks along --view (default -Z: from +Z), with --up (default Y) up the image.
@@ -71,7 +72,11 @@ def main(argv):
 
     report = json.load(open(a.report))
     zeros = report["uv"]["output_zeros"]
-    for kind, color in (("simple", (0.85, 0.05, 0.05, 1.0)), ("higher", (1.0, 0.55, 0.0, 1.0))):
+    def kind_of(index):
+        return "simple" if index == -1 else "higher" if index < -1 else "pole" if index > 0 else None
+
+    for kind, color in (("simple", (0.85, 0.05, 0.05, 1.0)), ("higher", (1.0, 0.55, 0.0, 1.0)),
+                        ("pole", (0.1, 0.75, 0.15, 1.0))):
         zm = bpy.data.materials.new("zero " + kind)
         zm.diffuse_color = color
         if bpy.app.version < (5, 0, 0) or zm.node_tree is None:
@@ -80,10 +85,10 @@ def main(argv):
         if zb is not None:
             zb.inputs["Base Color"].default_value = color
         for z in zeros:
-            if (z["index"] == -1) != (kind == "simple"):
+            if kind_of(z["index"]) != kind:
                 continue
             co = me.vertices[z["output_vertex"]].co
-            bpy.ops.mesh.primitive_uv_sphere_add(radius=0.012 * radius * (1.5 if kind == "higher" else 1.0),
+            bpy.ops.mesh.primitive_uv_sphere_add(radius=0.012 * radius * (1.0 if kind == "simple" else 1.5),
                                                  location=co, segments=16, ring_count=8)
             bpy.context.object.data.materials.append(zm)
 

@@ -61,6 +61,7 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   const FoliateResult& fr = r.foliation;
   const bool on_working = fr.intrinsic && !fr.working.flips.empty();
   const auto& s = on_working ? fr.working_singularities : fr.singularities;
+  std::string pole_where;
   // The cone points of the map: the zeros, and (PolePolicy::Cones, poles_can_be_cones) the poles.
   std::vector<Singularity> cones = s.zeros;
   const bool mapped = opts.poles == PolePolicy::Cones && poles_can_be_cones(fr);
@@ -89,12 +90,7 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
       throw SolverError(std::to_string(s.poles.size()) + " poles remain after the diffusion (" + where + ")" +
                         (converged ? "" : ", which did not converge") +
                         ": the foliation is not harmonic, no natural coordinates");
-    // The foliation's warning says how many remain; this one says where and what they become.
-    const bool one = s.poles.size() == 1;
-    r.warnings.push_back(std::to_string(s.poles.size()) + (one ? " pole (" : " poles (") + where + ") made " +
-                         (one ? "a cone point" : "cone points") +
-                         " of angle pi in the UVs, besides the zeros; moving or adding loops there, or another loop "
-                         "mode, may avoid " + (one ? "it" : "them"));
+    pole_where = where;  // the warning, once the natural coordinates say what became of them
   }
   announce(opts, "natural coordinates", 0.0);
   NaturalCoordsOptions co = opts.coords;
@@ -152,6 +148,28 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
                                       " pieces") +
                            " (Euler characteristic " + std::to_string(r.coords.cut.euler_characteristic) +
                            ", a disk has 1): written back from the intrinsic triangulation");
+  }
+  if (mapped && !s.poles.empty()) {
+    // The foliation's warning says how many remain; this one says where and what they became:
+    // cone points of angle pi, or (merged with a coincident simple zero) regular points.
+    int cones_made = 0, merged = 0;
+    for (const OutputZero& oz : r.coords.output_zeros)
+      for (int m : oz.members)
+        if (r.coords.zeros[m].index > 0) (oz.index > 0 ? cones_made : merged) += 1;
+    const int total = static_cast<int>(s.poles.size());
+    const bool one = total == 1;
+    auto made = [](int k) {
+      return std::string(k == 1 ? "made a cone point" : "made cone points") + " of angle pi in the UVs, besides the zeros";
+    };
+    auto joined = [](int k) {
+      return std::string(k == 1 ? "merged with a zero into a regular point" : "merged with zeros into regular points");
+    };
+    std::string what;
+    if (merged == 0) what = made(total);
+    else if (cones_made == 0) what = joined(total);
+    else what = std::to_string(cones_made) + " " + made(cones_made) + ", " + std::to_string(merged) + " " + joined(merged);
+    r.warnings.push_back(std::to_string(s.poles.size()) + (one ? " pole (" : " poles (") + pole_where + ") left by the diffusion: " +
+                         what + "; moving or adding loops there, or another loop mode, may avoid " + (one ? "it" : "them"));
   }
   r.warnings.insert(r.warnings.end(), r.coords.warnings.begin(), r.coords.warnings.end());
   {
