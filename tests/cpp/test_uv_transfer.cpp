@@ -480,3 +480,28 @@ TEST(UvTransfer, JoiningPathsKeepOffUncutEdges) {
     expect_seamless(c, r.coords.corner_uv, r.coords.seam_edges, r.coords.seam_arcs, 1e-9);
   }
 }
+
+// The rule parameterize() maps poles by, and Auto chooses a run by (pipeline.h): only a converged
+// run's one-prong vertex poles (index 1) can be cone points; none at all is fine.
+TEST(Pipeline, OnlyAConvergedRunsOneProngVertexPolesCanBeCones) {
+  FoliateResult r;
+  r.diffusion.converged = true;
+  EXPECT_TRUE(poles_can_be_cones(r)) << "no pole";
+  r.singularities.poles = {Singularity{false, 7, 1}, Singularity{false, 9, 1}};
+  EXPECT_TRUE(poles_can_be_cones(r));
+  r.diffusion.converged = false;
+  EXPECT_FALSE(poles_can_be_cones(r)) << "an unconverged run's poles are unfinished work";
+  r.diffusion.converged = true;
+  r.singularities.poles.push_back(Singularity{false, 11, 2});
+  EXPECT_FALSE(poles_can_be_cones(r)) << "index 2: u extremal, not an angle-pi cone";
+  r.singularities.poles = {Singularity{true, 3, 1}};
+  EXPECT_FALSE(poles_can_be_cones(r)) << "a pole face";
+  // On an intrinsic triangulation with flips, the working triangulation's poles count.
+  r.singularities.poles.clear();
+  r.intrinsic = true;
+  r.working.flips.resize(1);
+  r.working_singularities.poles = {Singularity{true, 3, 1}};
+  EXPECT_FALSE(poles_can_be_cones(r));
+  r.working_singularities.poles = {Singularity{false, 5, 1}};
+  EXPECT_TRUE(poles_can_be_cones(r));
+}
