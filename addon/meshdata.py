@@ -12,6 +12,7 @@
 # object mode (foreach_set on loop / edge data does not work in edit mode).
 
 import math
+import re
 
 import numpy as np
 
@@ -441,6 +442,25 @@ class SolverInput:
 
     def loops_to_mesh(self, loops):
         return [self.to_mesh[np.asarray(c, dtype=np.int64)].tolist() for c in loops]
+
+    def mesh_vertex_ids(self, message):
+        """`message` (from the library) with its vertex ids made Blender's: the library numbers
+        only the vertices faces use, so they differ wherever the mesh has loose vertices.  Ids
+        out of range, and counts ("and 3 more"), are left as they are."""
+        n = len(self.to_mesh)
+
+        def one(m):
+            k = int(m.group(0))
+            return str(int(self.to_mesh[k])) if k < n else m.group(0)
+
+        def ids(m):
+            return m.group(1) + _ID.sub(one, m.group(2))
+        return _VERTEX_IDS.sub(ids, message)
+
+
+_ID = re.compile(r"\d+(?!\d| more)")
+# "vertex 5", "vertices 5, 8 and 13", "vertices 5, 8, 13 and 2 more" (the count stays).
+_VERTEX_IDS = re.compile(r"(\bvert(?:ex|ices) )(\d+(?!\d| more)(?:(?:, | and )\d+(?!\d| more))*)")
 
 
 # ------------------------------------------------------------------------------------------

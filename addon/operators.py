@@ -151,6 +151,7 @@ class Job:
         self.fraction = 0.0
         self.result = None
         self.exception = None
+        self.warnings = []          # the result's, with Blender's vertex ids
         self.seconds = 0.0
 
     def progress(self, stage, fraction):
@@ -169,6 +170,7 @@ class Job:
             si = self.solver_input
             self.result = self.hqd.parameterize(si.vertices, si.triangles,
                                                 progress=progress or self.progress, **self.kwargs)
+            self.warnings = [si.mesh_vertex_ids(w) for w in self.result.warnings]
         except BaseException as ex:  # noqa: B036 (Ctrl-C inside the solve counts as cancel)
             self.exception = ex
         self.seconds = time.perf_counter() - t
@@ -196,12 +198,13 @@ def _error_of(job, obj=None):
     hqd, ex = job.hqd, job.exception
     if isinstance(ex, (hqd.Cancelled, KeyboardInterrupt)) or job.cancel:
         return "HQD: cancelled; the mesh is unchanged", "cancelled"
+    text = job.solver_input.mesh_vertex_ids(str(ex))   # the library's vertex ids made Blender's
     if isinstance(ex, (hqd.InvalidInput, hqd.TopologyError)):
-        return _with_fix(str(ex), obj), "input"
+        return _with_fix(text, obj), "input"
     if isinstance(ex, hqd.SolverError):
-        return "the solver failed: %s" % ex, "solver"
+        return "the solver failed: %s" % text, "solver"
     if isinstance(ex, hqd.Error):
-        return str(ex), "solver"
+        return text, "solver"
     return "internal error: %s: %s" % (type(ex).__name__, ex), "internal"
 
 
@@ -364,7 +367,7 @@ class HQD_OT_parameterize(bpy.types.Operator):
 
         if job.notice:
             self.report({'WARNING'}, job.notice)
-        for w in result.warnings:
+        for w in job.warnings:
             self.report({'WARNING'}, "HQD: %s" % w)
         if output.diagonal_mismatch > 1e-6:
             self.report({'WARNING'}, "HQD: UVs differ by %.3g across a triangulation diagonal"
@@ -408,7 +411,7 @@ def _summary(job, output):
             "pole_vertices": output.pole_vertices.tolist(),
             "zero_vertices": output.zero_vertices.tolist(), "index_sum": zero_index_sum,
             "qc_mean": qc, "flipped_faces": uv.get("flipped_faces"), "seconds": job.seconds,
-            "uv_name": job.uv_name, "warnings": list(r.warnings)}
+            "uv_name": job.uv_name, "warnings": list(job.warnings)}
 
 
 class HQD_OT_refresh_loops(bpy.types.Operator):
@@ -470,7 +473,10 @@ class HQD_OT_select_automatic_loops(bpy.types.Operator):
             found, shortfall = hqd.automatic_loops_or_fewer(si.vertices, si.triangles, mode=self.auto_mode)
             loops = meshdata.move_loops_off_diagonals(arrays, tri, si.loops_to_mesh(found))
             mask = meshdata.loop_edge_mask(arrays, loops)
-        except (hqd.Error, meshdata.LoopError) as ex:
+        except hqd.Error as ex:
+            self.report({'ERROR'}, si.mesh_vertex_ids(str(ex)))
+            return {'CANCELLED'}
+        except meshdata.LoopError as ex:
             self.report({'ERROR'}, str(ex))
             return {'CANCELLED'}
         if self.action == 'SELECT':

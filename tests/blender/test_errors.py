@@ -307,6 +307,41 @@ def poles_get_their_own_group():
     assert fresh_obj.vertex_groups.get("HQD_zeros") is not None
 
 
+def library_vertex_ids_become_blenders():
+    """The library numbers only the vertices faces use; its messages name Blender's vertices
+    (two loose vertices first shift every id by 2): warnings, solver errors, input errors."""
+    src = torus()
+    me = src.data
+    co = [tuple(v.co) for v in me.vertices]
+    faces = [tuple(p.vertices) for p in me.polygons]
+    common.clear_scene()
+    mesh = bpy.data.meshes.new("loose_first")
+    mesh.from_pydata([(9.0, 9.0, 9.0), (-9.0, 9.0, 9.0)] + co, [],
+                     [tuple(i + 2 for i in f) for f in faces])
+    obj = bpy.data.objects.new("loose_first", mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    common.activate(obj)
+    arrays = addon.meshdata.MeshArrays(obj.data)
+    si = addon.meshdata.SolverInput(arrays, addon.meshdata.triangulate(arrays))
+    assert si.to_mesh[3] == 5 and si.to_mesh[12] == 14
+    said = si.mesh_vertex_ids("2 poles (at vertices 3, 12 and 4 more) left; vertex 3; vertex 99999")
+    assert said == "2 poles (at vertices 5, 14 and 4 more) left; vertex 5; vertex 99999", said
+    job = types.SimpleNamespace(hqd=hqd, cancel=False, solver_input=si)
+    for ex, want in ((hqd.SolverError("2 poles remain after the diffusion (at vertices 3 and 12)"),
+                      "the solver failed: 2 poles remain after the diffusion (at vertices 5 and 14)"),
+                     (hqd.TopologyError("loops 0 and 1 are not disjoint: both use vertex 12"),
+                      "loops 0 and 1 are not disjoint: both use vertex 14")):
+        job.exception = ex
+        message, _ = addon.operators._error_of(job, obj)
+        assert message == want, message
+    # A successful run: its warnings go through the same map (none here, but the list is there).
+    common.edit_mode(obj)
+    bpy.ops.mesh.select_all(action='DESELECT')
+    ret, err = common.run_operator(loop_source='SELECTED')
+    assert ret == {'FINISHED'}, (ret, err)
+    assert addon.operators.LAST_RUN[obj.name]["warnings"] == []
+
+
 checks.run("genus 0: cube", genus0_cube)
 checks.run("genus 0: UV sphere", genus0_sphere)
 checks.run("open: grid", open_grid)
@@ -322,4 +357,5 @@ checks.run("UV map limit", uv_layer_full)
 checks.run("existing UV map name", existing_uv_name)
 checks.run("non-finite results", non_finite_results_are_refused)
 checks.run("poles: their own vertex group", poles_get_their_own_group)
+checks.run("library vertex ids named as Blender's", library_vertex_ids_become_blenders)
 checks.finish()
