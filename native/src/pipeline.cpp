@@ -14,6 +14,10 @@ bool poles_can_be_cones(const FoliateResult& r) {
   return true;
 }
 
+bool auto_keeps_clamped(const FoliateResult& intrinsic, const FoliateResult& clamped) {
+  return clamped.singularities.poles.empty() || (!poles_can_be_cones(intrinsic) && poles_can_be_cones(clamped));
+}
+
 FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
                       const FoliateOptions& opts) {
   if (opts.triangulation == Triangulation::Auto) {
@@ -26,12 +30,10 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
     o.triangulation = Triangulation::Clamp;
     FoliateResult c = foliate(mesh, report, loops, o);
     const size_t clamped_poles = c.singularities.poles.size();
-    // The clamped run is kept where it leaves no pole, or where only its poles can be cone points
-    // of the map (parameterize.h).  Otherwise the intrinsic run, on positive weights and so the
-    // more conformal map, stays (seahorse_50k from its handles: 27 intrinsic poles against 44
+    // auto_keeps_clamped (seahorse_50k from its handles: 27 intrinsic poles against 44
     // clamped; wheel_28k: 3 against 2, both mappable, the intrinsic map qc p95 1.64 and 85
     // flipped faces against 5.19 and 333).
-    FoliateResult& kept = clamped_poles == 0 || (!poles_can_be_cones(r) && poles_can_be_cones(c)) ? c : r;
+    FoliateResult& kept = auto_keeps_clamped(r, c) ? c : r;
     kept.warnings.insert(kept.warnings.begin(),
                          "the diffusion on the intrinsic Delaunay triangulation left " + std::to_string(poles) +
                              (&kept == &c ? " poles; the input triangulation with clamped weights was used"

@@ -505,3 +505,27 @@ TEST(Pipeline, OnlyAConvergedRunsOneProngVertexPolesCanBeCones) {
   r.working_singularities.poles = {Singularity{false, 5, 1}};
   EXPECT_TRUE(poles_can_be_cones(r));
 }
+
+// Auto's choice between its two runs (pipeline.h), once the intrinsic one has left poles: the
+// clamped run only where it is pole-free or where only its poles can be mapped; fewer poles
+// alone do not make it the better map (wheel_28k: 2 clamped against 3 intrinsic, both mappable,
+// the intrinsic map the more conformal; docs/algorithm-notes.md Sec. 9).
+TEST(Pipeline, AutoKeepsTheClampedRunOnlyWhereItIsPoleFreeOrAloneMappable) {
+  FoliateResult in, cl;
+  in.diffusion.converged = cl.diffusion.converged = true;
+  in.intrinsic = true;
+  in.working.flips.resize(1);
+  in.working_singularities.poles = {Singularity{false, 1, 1}, Singularity{false, 2, 1}, Singularity{false, 3, 1}};
+  EXPECT_TRUE(auto_keeps_clamped(in, cl)) << "a pole-free clamped run";
+  cl.singularities.poles = {Singularity{false, 4, 1}, Singularity{false, 5, 1}};
+  EXPECT_FALSE(auto_keeps_clamped(in, cl)) << "fewer poles, both mappable: the intrinsic run stays";
+  in.diffusion.converged = false;
+  EXPECT_TRUE(auto_keeps_clamped(in, cl)) << "only the clamped run's poles can be mapped";
+  cl.diffusion.converged = false;
+  EXPECT_FALSE(auto_keeps_clamped(in, cl)) << "neither can be mapped: the more conformal run stays";
+  cl.diffusion.converged = true;
+  cl.singularities.poles = {Singularity{true, 6, 1}};
+  EXPECT_FALSE(auto_keeps_clamped(in, cl)) << "a pole face cannot be mapped either";
+  cl.singularities.poles = {Singularity{false, 6, 2}};
+  EXPECT_FALSE(auto_keeps_clamped(in, cl)) << "nor a vertex pole of index 2";
+}

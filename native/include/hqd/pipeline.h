@@ -82,6 +82,13 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
 /// prong).  True when there is no pole.  Counted on the triangulation the diffusion ran on.
 bool poles_can_be_cones(const FoliateResult& r);
 
+/// `Triangulation::Auto`'s choice, once its intrinsic run has left poles and it has redone the
+/// diffusion on the input triangulation with clamped weights: whether the clamped run is kept.
+/// Yes if it leaves no pole, or if only its poles can be cone points (poles_can_be_cones);
+/// otherwise the intrinsic run, on positive weights and so the more conformal map, stays, even
+/// where the clamped one has fewer poles.
+bool auto_keeps_clamped(const FoliateResult& intrinsic, const FoliateResult& clamped);
+
 /// Position of a singularity: the vertex, or the face's centroid.
 std::array<double, 3> singularity_position(const TriMesh& mesh, const Connectivity& c, const Singularity& s);
 
