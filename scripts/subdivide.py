@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Midpoint (1-to-4) subdivision of a closed triangle mesh: the same surface, every edge split
+at its midpoint, so every edge path of the input is one of the output (vertex ids kept, the
+midpoints numbered after them).  Plain python3, no third-party packages.
+
+usage: subdivide.py IN.off|IN.obj OUT.off [--times N]
+
+Used to tell a loop search's limits from a mesh's resolution (docs/algorithm-notes.md Sec. 8):
+the refined mesh has twice the vertices across every region and the same geometry.
+"""
+import sys
+
+USAGE = "usage: subdivide.py IN.off|IN.obj OUT.off [--times N]"
+
+
+def read(path):
+    V, F = [], []
+    if path.lower().endswith(".off"):
+        tok = open(path).read().split()
+        if not tok or tok[0] != "OFF":
+            sys.exit("subdivide.py: %s: not an OFF file" % path)
+        nv, nf = int(tok[1]), int(tok[2])
+        i = 4
+        for _ in range(nv):
+            V.append(tuple(float(x) for x in tok[i:i + 3]))
+            i += 3
+        for _ in range(nf):
+            n = int(tok[i])
+            F.append([int(x) for x in tok[i + 1:i + 1 + n]])
+            i += 1 + n
+    else:
+        for line in open(path):
+            t = line.split()
+            if t and t[0] == "v":
+                V.append(tuple(float(x) for x in t[1:4]))
+            elif t and t[0] == "f":
+                F.append([int(x.split("/")[0]) - 1 for x in t[1:]])
+    for f in F:
+        if len(f) != 3:
+            sys.exit("subdivide.py: %s: a face with %d corners (triangles only)" % (path, len(f)))
+    return V, F
+
+
+def subdivide(V, F):
+    V = list(V)
+    mid = {}
+
+    def m(a, b):
+        k = (a, b) if a < b else (b, a)
+        if k not in mid:
+            mid[k] = len(V)
+            V.append(tuple((p + q) / 2.0 for p, q in zip(V[a], V[b])))
+        return mid[k]
+
+    out = []
+    for a, b, c in F:
+        ab, bc, ca = m(a, b), m(b, c), m(c, a)
+        out += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
+    return V, out
+
+
+def main(argv):
+    args = [a for a in argv if not a.startswith("--")]
+    times = 1
+    if "--times" in argv:
+        times = int(argv[argv.index("--times") + 1])
+        args.remove(str(times))
+    if len(args) != 2 or times < 1:
+        sys.exit(USAGE)
+    V, F = read(args[0])
+    for _ in range(times):
+        V, F = subdivide(V, F)
+    with open(args[1], "w") as fh:
+        fh.write("OFF\n%d %d 0\n" % (len(V), len(F)))
+        fh.writelines("%.17g %.17g %.17g\n" % p for p in V)
+        fh.writelines("3 %d %d %d\n" % f for f in F)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
