@@ -149,6 +149,7 @@ class Job:
         self.cancel = False
         self.stage = "starting"
         self.fraction = 0.0
+        self._overall = 0.0
         self.result = None
         self.exception = None
         self.warnings = []          # the result's, with Blender's vertex ids
@@ -160,8 +161,11 @@ class Job:
         return not self.cancel
 
     def overall(self):
+        # Never backwards: the library starts stages again (the pole repair's passes rerun the
+        # rounds; Auto redoes the diffusion on the input triangulation), the bar just waits.
         lo, hi = _STAGE_SPAN.get(self.stage, (0.0, 1.0))
-        return lo + (hi - lo) * min(max(self.fraction, 0.0), 1.0)
+        self._overall = max(self._overall, lo + (hi - lo) * min(max(self.fraction, 0.0), 1.0))
+        return self._overall
 
     def run(self, progress=None):
         """Solves; the result or the exception is kept for the main thread to report."""

@@ -67,11 +67,18 @@ def runs_in_a_thread():
     worker = threading.Thread(target=job.run)
     worker.start()
     ticks = 0
+    seen = []
     while worker.is_alive():       # what the modal timer does, without the 0.1 s sleep
         ticks += 1
-        _ = job.overall()
+        seen.append(job.overall())
         time.sleep(0.001)
     worker.join()
+    assert seen == sorted(seen), "the progress bar went backwards"
+    # The library starts stages again (pole repair passes, Auto's redo): the bar waits.
+    inner("stage3", 0.9)
+    top = job.overall()
+    inner("stage1", 0.1)
+    assert job.overall() == top, (job.overall(), top)
     assert job.exception is None, job.exception
     assert job.result is not None and job.result.corner_uv_unit.shape == (2 * len(obj.data.polygons), 3, 2)
     assert threads and threading.get_ident() not in threads, "progress came from the main thread"
