@@ -459,8 +459,9 @@ class SolverInput:
 
 
 _ID = re.compile(r"\d+(?!\d| more)")
-# "vertex 5", "vertices 5, 8 and 13", "vertices 5, 8, 13 and 2 more" (the count stays).
-_VERTEX_IDS = re.compile(r"(\bvert(?:ex|ices) )(\d+(?!\d| more)(?:(?:, | and )\d+(?!\d| more))*)")
+# "vertex 5", "vertices 5, 8 and 13", "vertices 5, 8, 13 and 2 more" (the count stays); not the
+# library's own numbering of a cut disk's corners or a tripod's added vertices.
+_VERTEX_IDS = re.compile(r"(?<!disk )(?<!tripod )(\bvert(?:ex|ices) )(\d+(?!\d| more)(?:(?:, | and )\d+(?!\d| more))*)")
 
 
 # ------------------------------------------------------------------------------------------

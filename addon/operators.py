@@ -147,8 +147,7 @@ class Job:
             uncut_edges=self.solver_input.uncut_edges if len(self.solver_input.uncut_edges) else None)
         self.hqd = hqd
         self.cancel = False
-        self.stage = "starting"
-        self.fraction = 0.0
+        self._state = ("starting", 0.0)
         self._overall = 0.0
         self.result = None
         self.exception = None
@@ -156,15 +155,25 @@ class Job:
         self.seconds = 0.0
 
     def progress(self, stage, fraction):
-        # Called by the library from the solving thread, with the GIL held.
-        self.stage, self.fraction = str(stage), float(fraction)
+        # Called by the library from the solving thread, with the GIL held; one assignment, so
+        # the main thread never reads a stage with another stage's fraction.
+        self._state = (str(stage), float(fraction))
         return not self.cancel
+
+    @property
+    def stage(self):
+        return self._state[0]
+
+    @property
+    def fraction(self):
+        return self._state[1]
 
     def overall(self):
         # Never backwards: the library starts stages again (the pole repair's passes rerun the
         # rounds; Auto redoes the diffusion on the input triangulation), the bar just waits.
-        lo, hi = _STAGE_SPAN.get(self.stage, (0.0, 1.0))
-        self._overall = max(self._overall, lo + (hi - lo) * min(max(self.fraction, 0.0), 1.0))
+        stage, fraction = self._state
+        lo, hi = _STAGE_SPAN.get(stage, (0.0, 1.0))
+        self._overall = max(self._overall, lo + (hi - lo) * min(max(fraction, 0.0), 1.0))
         return self._overall
 
     def run(self, progress=None):
@@ -324,8 +333,8 @@ class HQD_OT_parameterize(bpy.types.Operator):
             if self._thread.is_alive():
                 context.window_manager.progress_update(job.overall())
                 if not job.cancel:
-                    self._header("%s, %.0f%%" % (_STAGE_NAMES.get(job.stage, job.stage),
-                                                 100.0 * job.fraction))
+                    stage, fraction = job._state
+                    self._header("%s, %.0f%%" % (_STAGE_NAMES.get(stage, stage), 100.0 * fraction))
                 return {'RUNNING_MODAL'}
             self._thread.join()
             self._cleanup(context)

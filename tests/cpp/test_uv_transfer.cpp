@@ -521,6 +521,9 @@ TEST(Pipeline, AutoKeepsTheClampedRunOnlyWhereItIsPoleFreeOrAloneMappable) {
   EXPECT_FALSE(auto_keeps_clamped(in, cl)) << "fewer poles, both mappable: the intrinsic run stays";
   in.diffusion.converged = false;
   EXPECT_TRUE(auto_keeps_clamped(in, cl)) << "only the clamped run's poles can be mapped";
+  cl.singularities.poles.push_back(Singularity{false, 7, 1});
+  cl.singularities.poles.push_back(Singularity{false, 8, 1});
+  EXPECT_TRUE(auto_keeps_clamped(in, cl)) << "more poles, but only the clamped run's can be mapped";
   cl.diffusion.converged = false;
   EXPECT_FALSE(auto_keeps_clamped(in, cl)) << "neither can be mapped: the more conformal run stays";
   cl.diffusion.converged = true;
