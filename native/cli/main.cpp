@@ -17,7 +17,8 @@
 // pi in the UVs, with a warning) or error.
 // Exit codes: 0 ok, 2 bad input (one line "error: ..." on stderr), 1 the solver did not reach a
 // result (param: poles left by a diffusion that did not converge, poles inside faces, or any
-// pole with --poles error) or an internal error.
+// pole with --poles error) or an internal error.  A failing foliate or param still writes its
+// --report, {"ok": false, ..., "error": {"kind", "message"}}; a successful one has "ok": true.
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
@@ -118,6 +119,32 @@ void write_json(const nlohmann::json& j, const std::string& path) {
   std::ofstream out(path);
   if (!out) throw hqd::InvalidInput("cannot write '" + path + "'");
   out << j.dump(2) << "\n";
+}
+
+/// The report of a foliate or param run that failed: {"ok": false, "command", "mesh" (the first
+/// argument that is not an option or its value; absent if none), "error": {"kind", "message"},
+/// "exit_status"}.  Kinds: invalid_input, topology, solver, cancelled, internal.  Written only
+/// where the command line names --report PATH; a report that cannot be written is skipped (the
+/// error line on stderr already says what failed).
+void write_failure_report(int argc, char** argv, const std::string& kind, const std::string& message, int status) {
+  std::string path, mesh;
+  for (int i = 2; i < argc; ++i) {
+    const std::string s = argv[i];
+    if (s == "--report" && i + 1 < argc) path = argv[i + 1];
+    if (s.rfind("--", 0) == 0) {
+      if (s != "--quiet") ++i;  // every other option takes a value
+    } else if (mesh.empty()) {
+      mesh = s;
+    }
+  }
+  if (path.empty()) return;
+  nlohmann::json j = {{"ok", false},
+                      {"command", argv[1]},
+                      {"error", {{"kind", kind}, {"message", message}}},
+                      {"exit_status", status}};
+  if (!mesh.empty()) j["mesh"] = mesh;
+  std::ofstream out(path);
+  if (out) out << j.dump(2) << "\n";
 }
 
 std::string one_mesh(const Args& a) {
@@ -274,7 +301,8 @@ int cmd_foliate(int argc, char** argv) {
   auto result = hqd::foliate(run.loaded.mesh, run.loaded.report, run.loops, run.options);
   if (!run.shortfall.empty()) result.warnings.insert(result.warnings.begin(), run.shortfall);
   if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
-  const auto report = hqd::foliate_report_json(run.loaded.mesh, run.loaded.report, result, run.method);
+  auto report = hqd::foliate_report_json(run.loaded.mesh, run.loaded.report, result, run.method);
+  report["ok"] = true;
   if (a.has("report")) write_json(report, a.get("report"));
   if (a.has("foliation-out")) write_json(hqd::foliation_values_json(result), a.get("foliation-out"));
   print_summary(run, result);
@@ -309,7 +337,11 @@ int cmd_param(int argc, char** argv) {
     for (const auto& z : nc.zeros) so.zero_vertices.push_back(z.vertex);
     hqd::write_uv_svg(a.get("uv-svg"), r.foliation.conn, nc.corner_uv, so);
   }
-  if (a.has("report")) write_json(hqd::parameterize_report_json(run.loaded.mesh, r, po), a.get("report"));
+  if (a.has("report")) {
+    auto report = hqd::parameterize_report_json(run.loaded.mesh, r, po);
+    report["ok"] = true;
+    write_json(report, a.get("report"));
+  }
   print_summary(run, r.foliation);
   const auto& m = nc.metrics;
   std::cout << "uv (" << vm << "): qc mean " << m.qc_mean << ", p95 " << m.qc_p95 << ", max " << m.qc_max << ", "
@@ -330,6 +362,13 @@ int main(int argc, char** argv) {
   omerr().disable();  // OpenMesh's readers and writers report through their own streams
   omlog().disable();
   omout().disable();
+  // A failing foliate or param still writes its --report, so a batch finds what went wrong
+  // beside the reports of the meshes that worked.
+  const auto fail = [&](const char* kind, const std::string& message, int status) {
+    std::cerr << "error: " << (std::string(kind) == "internal" ? "internal: " : "") << message << "\n";
+    if (cmd == "foliate" || cmd == "param") write_failure_report(argc, argv, kind, message, status);
+    return status;
+  };
   try {
     if (cmd == "info") return cmd_info(argc, argv);
     if (cmd == "generate") return cmd_generate(argc, argv);
@@ -343,19 +382,14 @@ int main(int argc, char** argv) {
     std::cerr << "error: unknown command '" << cmd << "'\n" << kUsage;
     return 2;
   } catch (const hqd::InvalidInput& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 2;
+    return fail("invalid_input", e.what(), 2);
   } catch (const hqd::TopologyError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 2;
+    return fail("topology", e.what(), 2);
   } catch (const hqd::SolverError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
+    return fail("solver", e.what(), 1);
   } catch (const hqd::Cancelled& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
+    return fail("cancelled", e.what(), 1);
   } catch (const std::exception& e) {
-    std::cerr << "error: internal: " << e.what() << "\n";
-    return 1;
+    return fail("internal", e.what(), 1);
   }
 }

@@ -104,6 +104,34 @@ expect empty_loops_file "no_loops.json has no loops (--loops auto finds them)" -
 cp "$tmp/malformed.json" "$tmp/auto_loops.json"
 expect auto_named_file "loops file is not valid JSON" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/auto_loops.json"
 expect auto_named_missing_file "cannot open loops file '.*/automatic.json'" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/automatic.json"
+# A failing foliate or param still writes its --report: ok false, the error's kind and the same
+# message as the stderr line; a report that cannot be written leaves just the error line.
+report_says() {
+  local name=$1 report=$2 kind=$3
+  local message
+  message=$(sed 's/^error: //' "$tmp/err")
+  if grep -q '"ok": false' "$report" && grep -q "\"kind\": \"$kind\"" "$report" &&
+     grep -qF "\"message\": \"$message\"" "$report"; then
+    pass=$((pass + 1))
+  else
+    echo "FAIL $name: report $report:" >&2
+    cat "$report" >&2
+    fail=$((fail + 1))
+  fi
+}
+echo stale >"$tmp/fail_report.json"
+expect report_garbage "cannot parse" -- "$hqd" param "$tmp/garbage.obj" --loops auto --out "$tmp/x.obj" --report "$tmp/fail_report.json"
+report_says report_garbage "$tmp/fail_report.json" invalid_input
+expect report_genus0 "genus 0" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json" --report "$tmp/fail_report2.json"
+report_says report_genus0 "$tmp/fail_report2.json" topology
+expect report_unwritable "genus 0" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json" --report "$tmp/no/such/dir/r.json"
+if "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops.json" --quiet --report "$tmp/ok_report.json" >/dev/null 2>&1 &&
+   grep -q '"ok": true' "$tmp/ok_report.json"; then
+  pass=$((pass + 1))
+else
+  echo "FAIL report_ok: no \"ok\": true in a successful run's report" >&2
+  fail=$((fail + 1))
+fi
 for m in spot_3k.off bunny_3k.off; do
   [ -f "$shared/$m" ] && expect "$m" "genus 0" -- "$hqd" foliate "$shared/$m" --loops "$tmp/tri.json"
 done
