@@ -17,7 +17,8 @@ Options (after `--`):
     --out OUT.blend|OUT.obj   save the result (the OBJ has the HQD UVs as vt)
     --render PREVIEW.png   checker preview rendered with Cycles on the CPU
     --width W --height H --samples S   render size (default 480 x 360, 16 samples)
-    --summary OUT.json     the run's summary as JSON
+    --summary OUT.json     the run's summary as JSON; a failed run writes one too, {"ok": false,
+                           "message", "kind" (input, solver, cancelled, internal), "exit_status"}
     --hqd-path DIR         directory holding the hqd package (if it is not bundled)
 
 Prints one summary line.  Exit status: 0 on success, 2 on bad input (an error line on
@@ -38,9 +39,11 @@ EXIT_OK, EXIT_INTERNAL, EXIT_INPUT = 0, 1, 2
 
 
 class Failure(Exception):
-    def __init__(self, message, code=EXIT_INPUT):
+    def __init__(self, message, code=EXIT_INPUT, kind=None):
         super().__init__(message)
         self.code = code
+        # as the add-on's LAST_RUN: input, solver, cancelled or internal
+        self.kind = kind or ("input" if code == EXIT_INPUT else "internal")
 
 
 def parse_args(argv):
@@ -357,7 +360,7 @@ def run(args):
         if loops == "selected" and ("cross or touch" in message or "not closed loops" in message):
             message += " (the saved edge selection; --loops auto or --loops seams use others)"
         raise Failure("HQD: " + message,
-                      EXIT_INPUT if last["kind"] in ("input", "cancelled") else EXIT_INTERNAL)
+                      EXIT_INPUT if last["kind"] in ("input", "cancelled") else EXIT_INTERNAL, last["kind"])
     bpy.ops.object.mode_set(mode='OBJECT')
 
     written = []
@@ -380,19 +383,49 @@ def run(args):
                                 "".join("; wrote %s" % w for w in written)))
 
 
+def summary_path(argv):
+    """The --summary path of the command line, read without argparse (for a run that failed
+    before or while parsing its arguments); None if there is none."""
+    argv = argv[argv.index("--") + 1:] if "--" in argv else []
+    for n, a in enumerate(argv):
+        if a == "--summary" and n + 1 < len(argv):
+            return argv[n + 1]
+        if a.startswith("--summary="):
+            return a[len("--summary="):]
+    return None
+
+
+def write_failure_summary(message, code, kind):
+    """A failed run still writes its --summary, so a batch finds what went wrong beside the
+    summaries of the runs that worked: ok false, the error line's message, the exit status."""
+    path = summary_path(sys.argv)
+    if not path:
+        return
+    try:
+        with open(path, "w", encoding="utf-8") as fh:
+            json.dump({"ok": False, "message": message, "exit_status": code,
+                       "kind": kind}, fh, indent=2)
+    except OSError:
+        pass  # the error line on stderr already says what failed
+
+
 def main():
     try:
         run(parse_args(sys.argv))
     except Failure as ex:
         sys.stderr.write("error: %s\n" % ex)
         sys.stderr.flush()
+        write_failure_summary(str(ex), ex.code, ex.kind)
         sys.exit(ex.code)
-    except SystemExit:
+    except SystemExit as ex:  # argparse: a usage error (2), or --help (0)
+        if ex.code:
+            write_failure_summary("bad arguments (see the usage above)", EXIT_INPUT, "input")
         raise
     except Exception as ex:  # an unexpected error: say what and where, exit 1
         import traceback
         traceback.print_exc()
         sys.stderr.write("error: internal: %s: %s\n" % (type(ex).__name__, ex))
+        write_failure_summary("internal: %s: %s" % (type(ex).__name__, ex), EXIT_INTERNAL, "internal")
         sys.exit(EXIT_INTERNAL)
     sys.stdout.flush()
 

@@ -5,7 +5,8 @@
 #   --mesh IN.off (the shared meshes' format, read by the script itself);
 #   FILE.blend --object NAME --loops seams --out OUT.blend: the saved file has the UV map, the
 #     zeros group, the foliation attribute, and its seams untouched;
-#   a genus-0 mesh and a bad --out: exit 2 with one "error: ..." line.
+#   a genus-0 mesh and a bad --out: exit 2 with one "error: ..." line; the genus-0 run's
+#     --summary says ok false with that line's message.
 
 import json
 import os
@@ -168,11 +169,17 @@ def errors():
     with open(cube, "w") as fh:
         fh.write("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
                  "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n")
-    rc, so, se = headless("--mesh", cube)
+    summary = os.path.join(tmp, "cube.json")
+    with open(summary, "w") as fh:
+        fh.write("stale")
+    rc, so, se = headless("--mesh", cube, "--summary", summary)
     assert rc == 2, "exit %d\n%s" % (rc, se[-2000:])
     err = [l for l in se.splitlines() if l.startswith("error: ")]
     assert len(err) == 1 and "genus 0" in err[0], se[-2000:]
     print("   " + err[0])
+    info = json.load(open(summary))  # a failed run still writes its summary
+    assert info["ok"] is False and info["exit_status"] == 2 and info["kind"] == "input", info
+    assert "error: " + info["message"] == err[0], (info, err[0])
     rc, so, se = headless("--mesh", cube, "--out", os.path.join(tmp, "x.txt"))
     assert rc == 2 and "--out must end in" in se, (rc, se[-1000:])
 
