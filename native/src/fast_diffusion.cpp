@@ -27,7 +27,8 @@ using SpMat = Eigen::SparseMatrix<double>;
 // The signed Laplacian of the solve (fast_diffusion.h) on a fixed sparsity pattern: every vertex
 // and every edge has its slot, so the whole-mesh symbolic factorization (ordering) is done once
 // and only the values change between solves.  A vertex that does not move gets the identity row.
-// Patch solves (step_patch) assemble, order and factorize their own smaller system each time.
+// Patch solves (step_patch) assemble and factorize their own smaller system each time, in the
+// whole mesh's elimination order (no ordering of their own).
 class Stepper {
  public:
   Stepper(const Connectivity& c, const std::vector<double>& alpha, double tau, FastFactorization factorization,
@@ -75,6 +76,20 @@ class Stepper {
     } else {
       ldlt_.analyzePattern(H_);
     }
+    // The whole mesh's elimination order, kept for the patch solves: restricted to a patch, a
+    // nested-dissection order is still one (the whole graph's separators cut the patch too), so
+    // a patch is factorized in that order instead of being ordered anew.
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
+    if (cholmod_) {
+      const SpMat full = H_.selfadjointView<Eigen::Lower>();
+      Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> Pinv;
+      Ldlt::OrderingType()(full, Pinv);
+      P = Pinv.inverse();
+    } else {
+      P = ldlt_.permutationP();
+    }
+    order_.resize(n_);
+    for (int v = 0; v < n_; ++v) order_[P.indices()[v]] = v;
     sign_.assign(c.star_spoke.size(), 0);
     free_.assign(n_, 0);
     dF_.assign(c.n_edges, 0.0);
@@ -309,14 +324,14 @@ class Stepper {
     return true;
   }
 
-  // solve() on the free vertices of the patch alone: a system of their size, ordered and
-  // factorized anew (the patch changes from round to round).  A vertex that does not move has
-  // no signs, so its terms vanish.
+  // solve() on the free vertices of the patch alone: a system of their size, numbered in the
+  // whole mesh's elimination order (order_) and factorized anew (the patch changes from round
+  // to round).  A vertex that does not move has no signs, so its terms vanish.
   bool solve_patch(const std::vector<double>& F) {
     patch_id_.assign(n_, -1);
     int m = 0;
-    for (int v : *patch_)
-      if (free_[v] && patch_id_[v] < 0) patch_id_[v] = m++;
+    for (int v : order_)
+      if (in_patch_[v] && free_[v]) patch_id_[v] = m++;
     edge_seen_.assign(c_.n_edges, 0);
     std::vector<Eigen::Triplet<double>> trip;
     Eigen::VectorXd g = Eigen::VectorXd::Zero(m);
@@ -348,7 +363,7 @@ class Stepper {
       for (SpMat::InnerIterator it(shifted, k); it; ++it)
         if (it.row() == it.col()) it.valueRef() *= 1.0 + 1e-12;
     ++solves_;
-    Ldlt ldlt(shifted);
+    PatchLdlt ldlt(shifted);
     if (ldlt.info() != Eigen::Success) return false;
     Eigen::VectorXd x = ldlt.solve(-g);
     for (int it = 0; it < 3; ++it) {
@@ -401,7 +416,10 @@ class Stepper {
 #else
   using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>>;
 #endif
+  // Patches come numbered in the whole mesh's order: no ordering of their own.
+  using PatchLdlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>>;
   Ldlt ldlt_;
+  std::vector<int> order_;  // vertices in the whole-mesh factorization's elimination order
   bool cholmod_ = false;
 #ifdef HQD_HAVE_CHOLMOD
   Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> llt_;
