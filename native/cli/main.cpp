@@ -69,6 +69,17 @@ struct Args {
   }
 };
 
+// The options of foliate and param; write_failure_report reads a command line with them too.
+const std::vector<std::string> kRunFlags = {"quiet"};
+const std::vector<std::string> kFoliateOptions = {"loops",  "diffusion", "tol",    "max-moves",
+                                                  "triangulation", "solver", "report", "foliation-out"};
+const std::vector<std::string> kParamOptions = {"loops",  "diffusion", "tol",    "max-moves", "triangulation", "solver",
+                                                "v-method", "out",     "report", "uv-svg",    "poles"};
+
+// Set once a successful run has written its --report: a later failure (another output that
+// cannot be written) must not replace it.
+bool g_report_written = false;
+
 Args parse(int argc, char** argv, const std::vector<std::string>& flags, const std::vector<std::string>& options) {
   Args a;
   for (int i = 2; i < argc; ++i) {
@@ -116,35 +127,51 @@ long long to_int(const std::string& s, const std::string& what) {
 }
 
 void write_json(const nlohmann::json& j, const std::string& path) {
+  // Messages and paths may hold bytes that are not UTF-8: replaced, never an exception.
+  const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
   std::ofstream out(path);
   if (!out) throw hqd::InvalidInput("cannot write '" + path + "'");
-  out << j.dump(2) << "\n";
+  out << text << "\n";
 }
 
 /// The report of a foliate or param run that failed: {"ok": false, "command", "mesh" (the first
-/// argument that is not an option or its value; absent if none), "error": {"kind", "message"},
-/// "exit_status"}.  Kinds: invalid_input, topology, solver, cancelled, internal.  Written only
-/// where the command line names --report PATH; a report that cannot be written is skipped (the
-/// error line on stderr already says what failed).
-void write_failure_report(int argc, char** argv, const std::string& kind, const std::string& message, int status) {
-  std::string path, mesh;
-  for (int i = 2; i < argc; ++i) {
-    const std::string s = argv[i];
-    if (s == "--report" && i + 1 < argc) path = argv[i + 1];
-    if (s.rfind("--", 0) == 0) {
-      if (s != "--quiet") ++i;  // every other option takes a value
-    } else if (mesh.empty()) {
-      mesh = s;
+/// argument that is neither an option nor an option's value; absent if none), "error": {"kind",
+/// "message"}, "exit_status"}.  Kinds: invalid_input, topology, solver, cancelled, internal.
+/// The command line is read with the command's own option table (an unknown option takes no
+/// value), the last --report winning, as in parse().  Not written where there is no --report,
+/// where it names the mesh or another file of the command line (a failure never overwrites an
+/// input), or after the run's own report was written; a report that cannot be written is
+/// skipped (the error line on stderr already says what failed).  Never throws.
+void write_failure_report(int argc, char** argv, const std::string& kind, const std::string& message, int status) noexcept {
+  try {
+    if (g_report_written) return;
+    const std::string cmd = argv[1];
+    const auto& options = cmd == "param" ? kParamOptions : kFoliateOptions;
+    std::string path, mesh;
+    std::vector<std::string> others;  // the values of the other options that name files
+    for (int i = 2; i < argc; ++i) {
+      const std::string s = argv[i];
+      if (s.rfind("--", 0) != 0) {
+        if (mesh.empty()) mesh = s;
+        continue;
+      }
+      const std::string k = s.substr(2);
+      if (std::find(options.begin(), options.end(), k) == options.end() || i + 1 >= argc) continue;
+      const std::string value = argv[++i];
+      if (k == "report") path = value;
+      else others.push_back(value);
     }
+    if (path.empty() || path == mesh || std::find(others.begin(), others.end(), path) != others.end()) return;
+    nlohmann::json j = {{"ok", false},
+                        {"command", cmd},
+                        {"error", {{"kind", kind}, {"message", message}}},
+                        {"exit_status", status}};
+    if (!mesh.empty()) j["mesh"] = mesh;
+    const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
+    std::ofstream out(path);
+    if (out) out << text << "\n";
+  } catch (...) {
   }
-  if (path.empty()) return;
-  nlohmann::json j = {{"ok", false},
-                      {"command", argv[1]},
-                      {"error", {{"kind", kind}, {"message", message}}},
-                      {"exit_status", status}};
-  if (!mesh.empty()) j["mesh"] = mesh;
-  std::ofstream out(path);
-  if (out) out << j.dump(2) << "\n";
 }
 
 std::string one_mesh(const Args& a) {
@@ -296,24 +323,24 @@ void print_summary(const FoliateRun& run, const hqd::FoliateResult& r) {
 }
 
 int cmd_foliate(int argc, char** argv) {
-  Args a = parse(argc, argv, {"quiet"}, {"loops", "diffusion", "tol", "max-moves", "triangulation", "solver", "report", "foliation-out"});
+  Args a = parse(argc, argv, kRunFlags, kFoliateOptions);
   const auto run = prepare_foliate(a, true);
   auto result = hqd::foliate(run.loaded.mesh, run.loaded.report, run.loops, run.options);
   if (!run.shortfall.empty()) result.warnings.insert(result.warnings.begin(), run.shortfall);
   if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
   auto report = hqd::foliate_report_json(run.loaded.mesh, run.loaded.report, result, run.method);
   report["ok"] = true;
-  if (a.has("report")) write_json(report, a.get("report"));
+  // The report last: it says the run worked only once every other output is written.
   if (a.has("foliation-out")) write_json(hqd::foliation_values_json(result), a.get("foliation-out"));
+  if (a.has("report")) write_json(report, a.get("report"));
+  g_report_written = a.has("report");
   print_summary(run, result);
   for (const auto& w : result.warnings) std::cerr << "warning: " << w << "\n";
   return 0;
 }
 
 int cmd_param(int argc, char** argv) {
-  Args a = parse(argc, argv, {"quiet"},
-                 {"loops", "diffusion", "tol", "max-moves", "triangulation", "solver", "v-method", "out", "report", "uv-svg",
-                  "poles"});
+  Args a = parse(argc, argv, kRunFlags, kParamOptions);
   if (!a.has("out")) throw hqd::InvalidInput("param needs --out OUT.obj");
   hqd::ParameterizeOptions po;
   const std::string vm = a.get("v-method", "lsq");
@@ -341,6 +368,7 @@ int cmd_param(int argc, char** argv) {
     auto report = hqd::parameterize_report_json(run.loaded.mesh, r, po);
     report["ok"] = true;
     write_json(report, a.get("report"));
+    g_report_written = true;
   }
   print_summary(run, r.foliation);
   const auto& m = nc.metrics;

@@ -106,12 +106,13 @@ expect auto_named_file "loops file is not valid JSON" -- "$hqd" foliate "$tmp/g2
 expect auto_named_missing_file "cannot open loops file '.*/automatic.json'" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/automatic.json"
 # A failing foliate or param still writes its --report: ok false, the error's kind and the same
 # message as the stderr line; a report that cannot be written leaves just the error line.
+# (With a 4th argument, the message is not compared: JSON escapes its quotes and bad bytes.)
 report_says() {
-  local name=$1 report=$2 kind=$3
+  local name=$1 report=$2 kind=$3 loose=${4:-}
   local message
   message=$(sed 's/^error: //' "$tmp/err")
   if grep -q '"ok": false' "$report" && grep -q "\"kind\": \"$kind\"" "$report" &&
-     grep -qF "\"message\": \"$message\"" "$report"; then
+     { [ -n "$loose" ] || grep -qF "\"message\": \"$message\"" "$report"; }; then
     pass=$((pass + 1))
   else
     echo "FAIL $name: report $report:" >&2
@@ -125,6 +126,21 @@ report_says report_garbage "$tmp/fail_report.json" invalid_input
 expect report_genus0 "genus 0" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json" --report "$tmp/fail_report2.json"
 report_says report_genus0 "$tmp/fail_report2.json" topology
 expect report_unwritable "genus 0" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json" --report "$tmp/no/such/dir/r.json"
+# A bad byte in the message (an unparseable loops file echoes it): still one line, and a report.
+printf '{"loops": [\xff]}' >"$tmp/badbyte.json"
+expect report_bad_byte "not valid JSON" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/badbyte.json" --report "$tmp/fail_report3.json"
+report_says report_bad_byte "$tmp/fail_report3.json" invalid_input loose
+# An unknown option takes no value, so the --report after it still counts.
+expect report_after_unknown "unknown option --bogus" -- "$hqd" foliate "$tmp/g2.obj" --bogus --report "$tmp/fail_report4.json" --loops auto
+report_says report_after_unknown "$tmp/fail_report4.json" invalid_input
+# A failure never overwrites a file of its own command line.
+cp "$tmp/g2_loops.json" "$tmp/g2_loops_copy.json"
+expect report_is_loops "--tol must be" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops_copy.json" --tol 0 --report "$tmp/g2_loops_copy.json"
+if cmp -s "$tmp/g2_loops.json" "$tmp/g2_loops_copy.json"; then pass=$((pass + 1)); else
+  echo "FAIL report_is_loops: the loops file was overwritten" >&2; fail=$((fail + 1)); fi
+# An output that cannot be written is a failure: the report says so, not ok true.
+expect report_output_fails "cannot write" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops.json" --quiet --report "$tmp/fail_report5.json" --foliation-out "$tmp/no/such/dir/f.json"
+report_says report_output_fails "$tmp/fail_report5.json" invalid_input
 if "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops.json" --quiet --report "$tmp/ok_report.json" >/dev/null 2>&1 &&
    grep -q '"ok": true' "$tmp/ok_report.json"; then
   pass=$((pass + 1))

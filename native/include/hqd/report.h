@@ -1,5 +1,6 @@
 // hqd/report.h -- JSON rendering of the library's results: the reports of the command-line tool
-// (`--report`) and the Python module's `report` dict share this one format.
+// (`--report`) and the Python module's `report` dict share this one format (the tool adds "ok",
+// true, and writes {"ok": false, "error": ...} for a run that fails; the module raises instead).
 #pragma once
 
 #include "hqd/mesh_io.h"

@@ -72,7 +72,7 @@ class Result:
     edge_values: np.ndarray      # (E,) float64, the harmonic foliation's value on each edge
     loops: List[Tuple[List[int], float]]  # the loops used, with their weights
     automatic_loops: bool        # the loops were found automatically
-    report: dict = field(repr=False)  # the same report as `hqd param --report`
+    report: dict = field(repr=False)  # the same report as `hqd param --report` (less its "ok")
     warnings: List[str] = field(default_factory=list)
 
 
