@@ -46,10 +46,19 @@ class Failure(Exception):
         self.kind = kind or ("input" if code == EXIT_INPUT else "internal")
 
 
+class _Parser(argparse.ArgumentParser):
+    """A usage error is a Failure like any other bad input: one "error: ..." line, exit 2, and
+    the same message in a --summary."""
+
+    def error(self, message):
+        self.print_usage(sys.stderr)
+        raise Failure(message)
+
+
 def parse_args(argv):
     argv = argv[argv.index("--") + 1:] if "--" in argv else []
-    p = argparse.ArgumentParser(prog="blender -b [FILE.blend] --python headless.py --",
-                                description="HQD UV without the UI")
+    p = _Parser(prog="blender -b [FILE.blend] --python headless.py --",
+                description="HQD UV without the UI", allow_abbrev=False)
     p.add_argument("--object")
     p.add_argument("--mesh")
     p.add_argument("--loops", choices=("selected", "seams", "auto"))
@@ -383,16 +392,32 @@ def run(args):
                                 "".join("; wrote %s" % w for w in written)))
 
 
-def summary_path(argv):
-    """The --summary path of the command line, read without argparse (for a run that failed
-    before or while parsing its arguments); None if there is none."""
+def option_value(argv, name):
+    """The value of option `name` (e.g. "--summary") on the command line after `--`, read
+    without argparse (for a run that failed before or while parsing its arguments): the last
+    one, as argparse keeps; None if there is none."""
     argv = argv[argv.index("--") + 1:] if "--" in argv else []
+    value = None
     for n, a in enumerate(argv):
-        if a == "--summary" and n + 1 < len(argv):
-            return argv[n + 1]
-        if a.startswith("--summary="):
-            return a[len("--summary="):]
-    return None
+        if a == name and n + 1 < len(argv) and not argv[n + 1].startswith("--"):
+            value = argv[n + 1]
+        elif a.startswith(name + "="):
+            value = a[len(name) + 1:]
+    return value or None
+
+
+def summary_path(argv):
+    """Where a failed run writes its summary: --summary, unless it names the input mesh or an
+    output of the same command line (a failure never overwrites those)."""
+    path = option_value(argv, "--summary")
+    if path is None:
+        return None
+    others = [option_value(argv, o) for o in ("--mesh", "--out", "--render")]
+    others += [a for a in argv[:argv.index("--")] if a.endswith(".blend")] if "--" in argv else []
+    real = os.path.realpath(path)
+    if any(o and os.path.realpath(o) == real for o in others):
+        return None
+    return path
 
 
 def write_failure_summary(message, code, kind):
@@ -417,9 +442,7 @@ def main():
         sys.stderr.flush()
         write_failure_summary(str(ex), ex.code, ex.kind)
         sys.exit(ex.code)
-    except SystemExit as ex:  # argparse: a usage error (2), or --help (0)
-        if ex.code:
-            write_failure_summary("bad arguments (see the usage above)", EXIT_INPUT, "input")
+    except SystemExit:  # --help
         raise
     except Exception as ex:  # an unexpected error: say what and where, exit 1
         import traceback

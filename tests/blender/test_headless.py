@@ -5,8 +5,8 @@
 #   --mesh IN.off (the shared meshes' format, read by the script itself);
 #   FILE.blend --object NAME --loops seams --out OUT.blend: the saved file has the UV map, the
 #     zeros group, the foliation attribute, and its seams untouched;
-#   a genus-0 mesh and a bad --out: exit 2 with one "error: ..." line; the genus-0 run's
-#     --summary says ok false with that line's message.
+#   a genus-0 mesh, a bad --out and a usage error: exit 2 with one "error: ..." line; the
+#     --summary says ok false with that line's message, and never overwrites the input mesh.
 
 import json
 import os
@@ -182,6 +182,17 @@ def errors():
     assert "error: " + info["message"] == err[0], (info, err[0])
     rc, so, se = headless("--mesh", cube, "--out", os.path.join(tmp, "x.txt"))
     assert rc == 2 and "--out must end in" in se, (rc, se[-1000:])
+    # A usage error is one error line too, and its summary carries the same message.
+    rc, so, se = headless("--mesh", cube, "--auto-mode", "best", "--summary", summary)
+    err = [l for l in se.splitlines() if l.startswith("error: ")]
+    assert rc == 2 and len(err) == 1 and "--auto-mode" in err[0], (rc, se[-1000:])
+    info = json.load(open(summary))
+    assert info["ok"] is False and "error: " + info["message"] == err[0], (info, err[0])
+    # A failure never overwrites the input it names.
+    with open(cube) as fh:
+        before = fh.read()
+    rc, so, se = headless("--mesh", cube, "--summary", cube)
+    assert rc == 2 and open(cube).read() == before, rc
 
 
 checks.run("--mesh OBJ --out OBJ --render PNG", obj_round_trip)
