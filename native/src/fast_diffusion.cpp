@@ -28,7 +28,7 @@ using SpMat = Eigen::SparseMatrix<double>;
 // and every edge has its slot, so the whole-mesh symbolic factorization (ordering) is done once
 // and only the values change between solves.  A vertex that does not move gets the identity row.
 // Patch solves (step_patch) assemble and factorize their own smaller system each time, in the
-// whole mesh's elimination order (no ordering of their own).
+// whole mesh's elimination order (with METIS; no ordering of their own).
 class Stepper {
  public:
   Stepper(const Connectivity& c, const std::vector<double>& alpha, double tau, FastFactorization factorization,
@@ -78,7 +78,8 @@ class Stepper {
     }
     // The whole mesh's elimination order, kept for the patch solves: restricted to a patch, a
     // nested-dissection order is still one (the whole graph's separators cut the patch too), so
-    // a patch is factorized in that order instead of being ordered anew.
+    // with METIS a patch is factorized in that order instead of being ordered anew.  (A
+    // minimum-degree order restricted is not one: without METIS, patches keep their own AMD.)
     Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
     if (cholmod_) {
       const SpMat full = H_.selfadjointView<Eigen::Lower>();
@@ -416,10 +417,16 @@ class Stepper {
 #else
   using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>>;
 #endif
-  // Patches come numbered in the whole mesh's order: no ordering of their own.
+#ifdef HQD_HAVE_METIS
+  // Patches come numbered in the whole mesh's nested-dissection order: no ordering of their own.
   using PatchLdlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>>;
+#else
+  using PatchLdlt = Ldlt;
+#endif
   Ldlt ldlt_;
-  std::vector<int> order_;  // vertices in the whole-mesh factorization's elimination order
+  // Vertices in the whole mesh's elimination order: ldlt_'s, or with CHOLMOD one computed the
+  // same way for the patches alone (CHOLMOD orders its own factorization).
+  std::vector<int> order_;
   bool cholmod_ = false;
 #ifdef HQD_HAVE_CHOLMOD
   Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> llt_;
