@@ -263,6 +263,28 @@ TEST(FastDiffusion, LocalRoundsReachTheSameFoliation) {
   EXPECT_EQ(zeros_of(a), zeros_of(b));
 }
 
+// The CHOLMOD factorization (FastFactorization::Cholmod; EigenLdlt where the library is built
+// without it) reaches the same foliation as the default one, local rounds included: its patch
+// solves are numbered in an ordering computed apart from CHOLMOD's own.
+TEST(FastDiffusion, CholmodFactorizationReachesTheSameFoliation) {
+  const auto L = test::load_tri_mesh(generate_surface({2, 30}));
+  const Connectivity c = build_connectivity(L.mesh);
+  const auto loops = test::loop_configurations(L.mesh, c, 2, 1, 1).at(0);
+  FoliateOptions eigen = options(DiffusionSolver::Fast, 1e-10), cholmod = eigen;
+  cholmod.diffusion.fast.factorization = FastFactorization::Cholmod;
+  const auto a = foliate(L.mesh, L.report, loops, cholmod);
+  const auto b = foliate(L.mesh, L.report, loops, eigen);
+  ASSERT_TRUE(a.diffusion.converged);
+  ASSERT_TRUE(b.diffusion.converged);
+  EXPECT_GT(a.diffusion.local_rounds, 0) << "no local round was taken: the test needs a larger case";
+  EXPECT_FALSE(a.diffusion.fell_back);
+  EXPECT_TRUE(diffused(a).poles.empty());
+  EXPECT_EQ(diffused(a).invalid_faces, 0);
+  EXPECT_LT(edge_difference(a, b, weight_max(loops)), 1e-6);
+  EXPECT_NEAR(a.diffusion.energy, b.diffusion.energy, 1e-9 * b.diffusion.energy);
+  EXPECT_EQ(zeros_of(a), zeros_of(b));
+}
+
 // Regular vertices with zero spokes move in the solve.  On make_torus(20, 8) a function of the
 // ring alone, u = w (i + p_i) / nu with p_i random, gives F = |du| with every edge inside a ring
 // at 0: every vertex is regular with two zero spokes (the level set runs along its ring).  One
