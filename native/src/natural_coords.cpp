@@ -7,6 +7,9 @@
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
+#ifdef HQD_HAVE_METIS
+#include <Eigen/MetisSupport>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +24,16 @@
 #include <tuple>
 
 namespace hqd {
+
+namespace {
+#ifdef HQD_HAVE_METIS
+// The v solve's system is a Laplacian of the cut mesh: nested dissection orders it with less
+// fill than AMD (as for the diffusion's solves, fast_diffusion.cpp).
+using CutLaplacianLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::MetisOrdering<int>>;
+#else
+using CutLaplacianLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>;
+#endif
+}  // namespace
 namespace {
 
 using Uv = std::array<double, 2>;
@@ -797,7 +810,7 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
   const Eigen::SparseMatrix<double> Bt = B.transpose();
   const Eigen::SparseMatrix<double> A = Bt * L * B;
   const Eigen::VectorXd rhs = Bt * b;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+  CutLaplacianLdlt ldlt(A);
   if (ldlt.info() != Eigen::Success) throw SolverError("v solve: factorisation failed");
   const Eigen::VectorXd y = ldlt.solve(rhs);
   if (ldlt.info() != Eigen::Success || !y.allFinite()) throw SolverError("v solve: the solution is not finite");
