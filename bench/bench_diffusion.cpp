@@ -10,7 +10,8 @@
 //   every Fast round solving the whole mesh, all for
 //   comparison; every mode takes --triangulation clamp|intrinsic|auto, default clamp: the input
 //   triangulation, and --loops handles|tunnels|pants: that automatic system instead of the
-//   shuffled configurations)
+//   shuffled configurations, and --stage1-tol T: DiffusionOptions::stage1_tolerance, 1 for
+//   stage 1 stopping at the final tolerance as it did before that option)
 //
 // A mesh argument is a file, or "gen:G:RES" for generate_surface({G, RES}).
 // `scaling` uses the first automatic loop of each mesh; it prints a Markdown table of vertices,
@@ -76,12 +77,17 @@ std::vector<std::vector<Loop>> configurations(const LoadedMesh& m, int how_many,
 // see the same mesh and weights).
 Triangulation g_triangulation = Triangulation::Clamp;
 
+// --stage1-tol T: DiffusionOptions::stage1_tolerance (stage 1 stops at min(tol, T)); 1 gives
+// the rule before it existed, stage 1 stopping at the final tolerance.
+double g_stage1_tolerance = DiffusionOptions{}.stage1_tolerance;
+
 FoliateResult run(const LoadedMesh& m, const std::vector<Loop>& loops, DiffusionMethod method, double tol, long long cap,
                   DiffusionSolver solver = DiffusionSolver::Whitehead) {
   FoliateOptions o;
   o.diffusion.method = method;
   o.diffusion.solver = solver;
   o.diffusion.tolerance = tol;
+  o.diffusion.stage1_tolerance = g_stage1_tolerance;
   o.diffusion.max_moves = cap;
   o.triangulation = g_triangulation;
   return foliate(m.mesh, m.report, loops, o);
@@ -277,6 +283,7 @@ FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap,
   o.diffusion.method = DiffusionMethod::ThreeStep;
   o.diffusion.solver = solver;
   o.diffusion.tolerance = tol;
+  o.diffusion.stage1_tolerance = g_stage1_tolerance;
   o.diffusion.max_moves = cap;
   if (k.warm >= 0.0) o.diffusion.fast.warm_tolerance = k.warm;
   if (k.repair >= 0) o.diffusion.fast.repair_moves = k.repair;
@@ -376,7 +383,7 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--cap MOVES] "
+    std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--stage1-tol T] [--cap MOVES] "
                          "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
@@ -390,6 +397,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--tol") && i + 1 < argc) tol = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--cap") && i + 1 < argc) cap = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--configs") && i + 1 < argc) n = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--stage1-tol") && i + 1 < argc) g_stage1_tolerance = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--warm") && i + 1 < argc) k.warm = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--repair") && i + 1 < argc) k.repair = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--whitehead-up-to") && i + 1 < argc) whitehead_up_to = std::atoi(argv[++i]);
@@ -414,7 +422,7 @@ int main(int argc, char** argv) {
     }
     else if (!std::strncmp(argv[i], "--", 2)) {
       // Never a mesh name: an option given last without its value, or an unknown one.
-      static const char* const kValued[] = {"--tol", "--cap", "--configs", "--warm", "--repair", "--whitehead-up-to",
+      static const char* const kValued[] = {"--tol", "--stage1-tol", "--cap", "--configs", "--warm", "--repair", "--whitehead-up-to",
                                             "--only", "--sweep", "--loops", "--triangulation"};
       for (const char* v : kValued)
         if (!std::strcmp(argv[i], v)) {

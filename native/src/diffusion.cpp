@@ -69,6 +69,7 @@ class Diffuser {
     tau_ = o.tight_tolerance * wmax;
     guard_ = o.method == DiffusionMethod::ThreeStep && o.defer_pole_moves;
     threshold_ = o.tolerance * wmax;
+    stage1_threshold_ = std::min(o.tolerance, o.stage1_tolerance) * wmax;
     max_moves_ = o.max_moves > 0 ? o.max_moves : 20000LL * c.n_vertices;
     energy_ = dirichlet_energy(alpha_, F_);
     visited_.assign(c.n_vertices, 0);
@@ -167,8 +168,8 @@ class Diffuser {
   // Stage 1 (Algorithm 1): every vertex may move, but a critical move is undone and its vertex
   // marked non-movable until a neighbour moves.  Ends when no unvisited, unmarked vertex can move.
   void stage1() {
-    long long active = 0;  // unvisited, unmarked, above threshold
-    auto is_active = [&](int v) { return !visited_[v] && !marked_[v] && heap_.key(v) > threshold_; };
+    long long active = 0;  // unvisited, unmarked, above the stage-1 threshold
+    auto is_active = [&](int v) { return !visited_[v] && !marked_[v] && heap_.key(v) > stage1_threshold_; };
     auto rekey = [&](int v, double k) {
       active -= is_active(v);
       heap_.update(v, marked_[v] ? 0.0 : k);
@@ -389,7 +390,7 @@ class Diffuser {
   double wmax_;
   int first_ = 1, last_ = 3;
   std::vector<char>* visited_in_ = nullptr;  // Fast solver: visited flags kept across calls
-  double tau_ = 0.0, threshold_ = 0.0, energy_ = 0.0, initial_top_ = 0.0;
+  double tau_ = 0.0, threshold_ = 0.0, stage1_threshold_ = 0.0, energy_ = 0.0, initial_top_ = 0.0;
   long long moves_ = 0, max_moves_ = 0;
   bool capped_ = false;
   bool guard_ = false;

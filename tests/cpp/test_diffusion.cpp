@@ -6,6 +6,7 @@
 #include "hqd/generate.h"
 
 #include <cmath>
+#include <limits>
 
 using namespace hqd;
 
@@ -182,4 +183,43 @@ TEST(Diffusion, HomotopicLoopsOnGenusTwoGiveTheSameFoliation) {
       ++compared;
     }
   EXPECT_EQ(compared, 2);
+}
+
+// A loose tolerance must still give the pole-free foliation, only less converged: stage 1 runs
+// to min(tolerance, stage1_tolerance) (diffusion.h).  Stopped at the loose tolerance itself
+// (stage1_tolerance = 1), stage 1's front stops early on this genus-3 mesh with one loop, and
+// the strips stage 2 lays over the wide unvisited region end in poles that no move removes.
+TEST(Diffusion, LooseToleranceStillGivesAPoleFreeFoliation) {
+  const auto L = test::load_tri_mesh(generate_surface({3, 20}));  // 3758 vertices
+  const Connectivity c = build_connectivity(L.mesh);
+  const auto configs = admissible_configurations(L.mesh, c, 3, 1, 1);
+  ASSERT_FALSE(configs.empty());
+  auto run = [&](DiffusionSolver solver, double tol, double stage1_tol) {
+    FoliateOptions o;
+    o.triangulation = Triangulation::Clamp;  // the diffusion's own result, on the input mesh
+    o.diffusion.solver = solver;
+    o.diffusion.tolerance = tol;
+    o.diffusion.stage1_tolerance = stage1_tol;
+    o.diffusion.fast.fallback = false;
+    return foliate(L.mesh, L.report, configs[0], o);
+  };
+  const auto early = run(DiffusionSolver::Fast, 1e-3, 1.0);
+  ASSERT_FALSE(early.singularities.poles.empty()) << "stage 1 at 1e-3 no longer leaves poles here: the test needs a new case";
+  double previous = std::numeric_limits<double>::infinity();
+  for (double tol : {1e-2, 1e-3, 1e-4}) {
+    SCOPED_TRACE(tol);
+    const auto r = run(DiffusionSolver::Fast, tol, DiffusionOptions{}.stage1_tolerance);
+    EXPECT_TRUE(r.diffusion.converged);
+    EXPECT_TRUE(r.singularities.poles.empty());
+    EXPECT_EQ(r.singularities.invalid_faces, 0);
+    int sum = 0;
+    for (const auto& z : r.singularities.zeros) sum += z.index;
+    EXPECT_EQ(sum, 4 - 4 * 3);
+    EXPECT_LT(r.diffusion.energy, previous);  // tighter: lower energy
+    previous = r.diffusion.energy;
+  }
+  // The paper's solver had the same fault (812 poles at 1e-3 with stage 1 at 1e-3).
+  const auto w = run(DiffusionSolver::Whitehead, 1e-3, DiffusionOptions{}.stage1_tolerance);
+  EXPECT_TRUE(w.diffusion.converged);
+  EXPECT_TRUE(w.singularities.poles.empty());
 }

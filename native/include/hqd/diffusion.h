@@ -90,6 +90,12 @@ struct DiffusionOptions {
   DiffusionSolver solver = DiffusionSolver::Fast;  ///< Gtp always uses Whitehead moves
   FastDiffusionOptions fast;        ///< solver Fast only
   double tolerance = 1e-7;          ///< relative step tolerance (see above)
+  /// Stage 1 stops at min(tolerance, stage1_tolerance): it builds the foliation graph, and a
+  /// front that stops early leaves a wide unvisited region whose stage-2 strips end in poles no
+  /// move removes.  With tolerance 1e-4 and one handle loop, gen:3:33 (10k vertices) ended with
+  /// 2,440 poles under both solvers; at this value it converges pole-free (docs/benchmarks.md).
+  /// At the default tolerance nothing changes.
+  double stage1_tolerance = 1e-7;
   double tight_tolerance = 1e-12;   ///< tight-corner / zero test, relative to the largest weight
   long long max_moves = 0;          ///< 0: 20000 moves per vertex
   long long progress_every = 1 << 16;  ///< moves between progress calls

@@ -32,7 +32,8 @@
 //   1. stage 1 (Algorithm 1, critical moves undone and marked) in sweeps of `fast.sweep_moves`
 //      Whitehead moves, each followed by a solve: the solve carries the loop's values across
 //      the visited region at once, which single moves do only by repetition; ends when a sweep
-//      finds no unvisited vertex to move;
+//      finds no unvisited vertex to move (a step above min(tolerance, stage1_tolerance),
+//      diffusion.h);
 //   2. stage 2 as in diffusion.h, on the unvisited vertices;
 //   3. stage 3: Whitehead stage 3 (with the pole guard) to `fast.warm_tolerance`, then rounds of
 //      a solve and at most `fast.repair_moves` guarded Whitehead moves at the final tolerance
