@@ -106,7 +106,12 @@ struct Working {
   std::vector<int> face_origin;   // #F_w -> input face
   std::vector<int> tripod_of_face;  // #F_in: tripod vertex of a split face, else -1
   std::vector<char> collapsed;    // #F_w: zero area in the flat metric (between merged zeros): no v energy
+  std::vector<int> zero_index;    // #V_w: sum of the indices of the zeros there (0: none); kNoParity at
+                                  // a hanging vertex and its group's vertex (their slits' transitions
+                                  // are rotations whatever the indices)
 };
+
+constexpr int kNoParity = std::numeric_limits<int>::min();
 
 // The other face of edge e (a face never holds an edge twice: there are no self-loops).
 int other_face(const Connectivity& c, int e, int f) { return c.edge_faces[e][0] == f ? c.edge_faces[e][1] : c.edge_faces[e][0]; }
@@ -233,13 +238,16 @@ Working build_working(const Connectivity& conn, const std::vector<double>& len, 
   w.blocked.assign(c.n_edges, 0);
   w.face_origin.resize(c.n_faces);
   for (int f = 0; f < c.n_faces; ++f) w.face_origin[f] = f < conn.n_faces ? f : -1;
+  w.zero_index.assign(c.n_vertices, 0);
   for (const auto& z : zeros) {
     if (!z.in_face || z.snapped) {
       w.is_zero[z.vertex] = 1;
+      w.zero_index[z.vertex] += z.index;
       continue;
     }
     const int p = w.tripod_of_face[z.face];
     w.is_zero[p] = 1;
+    w.zero_index[p] += z.index;
     w.anchor[p] = z.vertex;
     for (int k = c.star_begin[p]; k < c.star_begin[p + 1]; ++k) {
       const int x = c.star_nbr[k], i = corner_of(conn, z.face, x);
@@ -266,6 +274,7 @@ Working build_working(const Connectivity& conn, const std::vector<double>& len, 
     if (!w.is_zero[h.anchor] || !((ev[0] == h.vertex && ev[1] == h.anchor) || (ev[1] == h.vertex && ev[0] == h.anchor)))
       throw SolverError("working mesh: edge " + str(h.edge) + " does not join zero vertices " + str(h.vertex) + " and " + str(h.anchor));
     w.is_zero[h.vertex] = 1;  // a zero of F (its ZeroPoint names the group's vertex): a leaf of the cut
+    w.zero_index[h.vertex] = w.zero_index[h.anchor] = kNoParity;
     w.anchor[h.vertex] = h.anchor;
     for (int k = c.star_begin[h.vertex]; k < c.star_begin[h.vertex + 1]; ++k) w.blocked[c.star_spoke[k]] = c.star_spoke[k] != h.edge;
     for (int g : c.edge_faces[h.edge]) w.collapsed[g] = 1;
@@ -598,10 +607,16 @@ std::vector<Arc> trace_arcs(const Working& w, const Disk& disk, const std::vecto
 // across a zero-valued edge, minus the product of the far vertices' sides (the integration's
 // rule).  The arc takes the sign of its best-determined edge; the constancy of the offset along
 // the arc then checks every edge.
+// An arc whose edges are all 0 with a face level in u beside it (seen where a zero face whose
+// values are all 0 touches a zero vertex, in a foliation diffused to a loose tolerance) has no
+// sign of its own: neither rule sees a side.  It takes the one the holonomy forces at one of
+// its end nodes: once around a point of index k (2 - k prongs), u's transitions compose to the
+// sign (-1)^k, so the signs of the arc ends at a node multiply to that (checked on every node
+// of the shared genus 2-3 meshes' runs, docs/algorithm-notes.md Sec. 11).
 double u_transitions(const Working& w, const UIntegration& ui, std::vector<Arc>& arcs, double tau) {
   const Connectivity& c = w.conn;
   const std::vector<double>& u = ui.u;
-  double worst = 0.0;
+  std::vector<char> known(arcs.size(), 1);
   for (size_t ai = 0; ai < arcs.size(); ++ai) {
     Arc& a = arcs[ai];
     double best_weight = -1.0;
@@ -622,9 +637,38 @@ double u_transitions(const Working& w, const UIntegration& ui, std::vector<Arc>&
       }
       if (weight > best_weight) best_weight = weight, vote = s;
     }
-    if (!(best_weight > tau))
-      throw SolverError("seam arc " + str(static_cast<int>(ai)) + ": u is level on both sides; its sign is undetermined");
     a.sign = vote;
+    known[ai] = best_weight > tau;
+  }
+  if (std::find(known.begin(), known.end(), 0) != known.end()) {
+    std::map<int, std::vector<int>> ends;  // node -> its arc ends (an arc closing at a node twice)
+    for (size_t ai = 0; ai < arcs.size(); ++ai)
+      for (int v : {arcs[ai].vertices.front(), arcs[ai].vertices.back()}) ends[v].push_back(static_cast<int>(ai));
+    for (bool progress = true; progress;) {
+      progress = false;
+      for (const auto& [v, list] : ends) {
+        if (w.zero_index[v] == kNoParity) continue;
+        int unknown = -1, count = 0, product = (w.zero_index[v] % 2 == 0) ? 1 : -1;
+        for (int ai : list) {
+          if (known[ai]) product *= arcs[ai].sign;
+          else if (ai != unknown) unknown = ai, ++count;
+          else count = 2;  // both ends of one unknown arc here: its sign squares out
+        }
+        if (count != 1) continue;
+        arcs[unknown].sign = product;
+        known[unknown] = 1;
+        progress = true;
+      }
+    }
+    for (size_t ai = 0; ai < arcs.size(); ++ai)
+      if (!known[ai])
+        throw SolverError("seam arc " + str(static_cast<int>(ai)) + " (working vertices " + str(arcs[ai].vertices.front()) +
+                          " to " + str(arcs[ai].vertices.back()) +
+                          "): u is level along it and beside it, and no end fixes its sign; a tighter diffusion tolerance "
+                          "usually separates the zeros there");
+  }
+  double worst = 0.0;
+  for (Arc& a : arcs) {
     double sum = 0.0;
     for (const Pair& pr : a.pairs) sum += u[pr.right] - a.sign * u[pr.left];
     a.cu = sum / static_cast<double>(a.pairs.size());

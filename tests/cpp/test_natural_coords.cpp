@@ -12,6 +12,8 @@
 // lsq and dual tests of one configuration share one foliation.
 #include "support.h"
 
+#include <OpenMesh/Core/IO/MeshIO.hh>
+
 #include "hqd/generate.h"
 #include "hqd/intrinsic.h"
 #include "hqd/loop_search.h"
@@ -21,6 +23,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -479,6 +482,59 @@ TEST(NaturalCoords, CoincidentZerosMergeIntoOneDoubleZero) {
             << " pi with " << flipped_around(c, r, oz.vertex) << " flipped (unmerged qc_max " << qc_unmerged << "); dual "
             << d.metrics.qc_mean << " " << d.metrics.qc_p95 << " " << d.metrics.qc_max << ", flips "
             << d.metrics.flipped_faces << ", transition " << d.metrics.seam_transition_error_max << "\n";
+}
+
+// Two zeros on one face whose values are all 0 (a foliation diffused to a loose tolerance:
+// procedural genus 3, resolution 33, its first handle loop, Fast at 1e-4): the cut arc between
+// them is level on both sides, so no edge gives its transition's sign.  The holonomy does: the
+// signs of the arc ends at a zero of index k multiply to (-1)^k.  Before, natural_coordinates
+// refused ("u is level on both sides"); now the UVs are a seamless disk with every zero (the two
+// are joined by a saddle connection, level in u but not a point: they are not merged).  The map
+// is poor (qc_mean 7.6e4, 1687 of 20150 faces flipped); so is this loop's at 1e-4 on the mesh
+// not written to a file, which has no such face (qc_mean 64, 1735 flipped): a loose tolerance.
+TEST(NaturalCoords, ALevelSeamArcTakesItsSignFromTheHolonomy) {
+  const Foliated& x = cached("procedural g3 r33, first handle, tol 1e-4", [] {
+    // Through the OBJ file `hqd generate --genus 3 --resolution 33` writes, as the case was found.
+    const auto path = (std::filesystem::temp_directory_path() / "hqd_nc_g3_r33.obj").string();
+    if (!OpenMesh::IO::write_mesh(generate_surface({3, 33}), path, OpenMesh::IO::Options(), 12))
+      throw std::runtime_error("cannot write " + path);
+    Foliated y{load_mesh(path), {}};
+    std::filesystem::remove(path);
+    const auto loops = automatic_loops(y.loaded.mesh, build_connectivity(y.loaded.mesh), 3);
+    FoliateOptions o;
+    o.triangulation = Triangulation::Clamp;
+    o.diffusion.tolerance = 1e-4;
+    y.f = foliate(y.loaded.mesh, y.loaded.report, {loops.at(0)}, o);
+    return y;
+  });
+  const auto& c = x.f.conn;
+  ASSERT_TRUE(x.f.diffusion.converged);
+  ASSERT_TRUE(x.f.singularities.poles.empty());
+  // The case: a zero on a face whose three values are all 0.
+  const auto& F = x.f.diffusion.values;
+  std::vector<char> zero_vertex(c.n_vertices, 0);
+  for (const auto& z : x.f.singularities.zeros)
+    if (!z.is_face) zero_vertex[z.id] = 1;
+  bool level_face = false;
+  for (const auto& z : x.f.singularities.zeros) {
+    if (!z.is_face) continue;
+    bool all_zero = true, by_zero_vertex = false;
+    for (int i = 0; i < 3; ++i) {
+      all_zero = all_zero && F[c.face_edges[z.id][i]] <= x.f.tau;
+      by_zero_vertex = by_zero_vertex || zero_vertex[c.face_vertices[z.id][i]];
+    }
+    level_face = level_face || (all_zero && by_zero_vertex);
+  }
+  ASSERT_TRUE(level_face) << "no zero face of all-zero values beside a zero vertex here any more: the test needs a new case";
+  const auto r = run(x, VMethod::Lsq);
+  expect_structure(x.loaded.mesh, c, r);
+  int index = 0;
+  for (const OutputZero& z : r.output_zeros) index += z.index;
+  EXPECT_EQ(index, 4 - 4 * 3);
+  EXPECT_EQ(r.output_zeros.size(), x.f.singularities.zeros.size());
+  EXPECT_LT(r.metrics.seam_transition_error_max, 1e-8);
+  for (const auto& uv : r.corner_uv)
+    for (const auto& p : uv) ASSERT_TRUE(std::isfinite(p[0]) && std::isfinite(p[1]));
 }
 
 // A vertex pole the diffusion leaves (one prong: a leaf ends there) is a branch point of u like
