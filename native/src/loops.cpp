@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <numeric>
 #include <sstream>
@@ -94,11 +95,19 @@ void validate_loops(const Connectivity& c, int genus, const std::vector<Loop>& l
     throw TopologyError("too many loops: " + std::to_string(n_loops) + " given, at most 3g - 3 = " +
                         std::to_string(3 * genus - 3) + " for genus " + std::to_string(genus));
 
+  double wmax = 0.0;
+  for (const auto& L : loops)
+    if (std::isfinite(L.weight)) wmax = std::max(wmax, L.weight);
   std::vector<int> owner(c.n_vertices, -1);
   for (int i = 0; i < n_loops; ++i) {
     const auto& L = loops[i];
     if (!std::isfinite(L.weight) || L.weight <= 0.0)
       throw InvalidInput(loop_name(i) + ": weight must be positive (got " + std::to_string(L.weight) + ")");
+    if (L.weight < kMinWeightRatio * wmax) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, ": weight %g is less than %g of the largest weight (%g)", L.weight, kMinWeightRatio, wmax);
+      throw InvalidInput(loop_name(i) + buf);
+    }
     const int n = static_cast<int>(L.vertices.size());
     if (n < 3) throw InvalidInput(loop_name(i) + ": a closed loop needs at least 3 vertices, got " + std::to_string(n));
     for (int v : L.vertices)

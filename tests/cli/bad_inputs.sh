@@ -55,6 +55,7 @@ echo '{"loops": [{"vertices": [0, 1, 2], "weight": 1.0}' >"$tmp/malformed.json"
 echo '{"loops": [{"vertices": [0, 1, 2]}]}' >"$tmp/tri.json"
 echo '{"loops": []}' >"$tmp/empty.json"
 echo '{"loops": [{"vertices": [0, 1, 2], "weight": -1}]}' >"$tmp/negative.json"
+"$hqd" loops "$tmp/g2.obj" --mode handles | sed 's/"weight":1.0}\]}$/"weight":1e-7}]}/' >"$tmp/light.json"
 # Two copies of the same loop (printed on one line when --out is not given): they cross.
 "$hqd" loops "$tmp/g2.obj" --count 1 | sed 's/^{"loops":\[\(.*\)\]}$/{"loops":[\1,\1]}/' >"$tmp/twice.json"
 
@@ -80,6 +81,7 @@ expect malformed_loops "not valid JSON" -- "$hqd" foliate "$tmp/g2.obj" --loops 
 expect missing_loops "cannot open loops file" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/none.json"
 expect no_loops "no loops" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/empty.json"
 expect negative_weight "weight must be positive" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/negative.json"
+expect light_weight "loop 1: weight 1e-07 is less than 1e-06 of the largest weight (1)" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/light.json"
 expect contractible_or_edge "loop 0" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/tri.json"
 expect crossing "not disjoint" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/twice.json"
 expect bad_method "three-step or gtp" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops.json" --diffusion fast
