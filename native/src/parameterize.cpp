@@ -88,7 +88,10 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     const bool converged = fr.diffusion.converged;
     if (!mapped)
       throw SolverError(std::to_string(s.poles.size()) + " poles remain after the diffusion (" + where + ")" +
-                        (converged ? "" : ", which did not converge") +
+                        (converged ? ""
+                         : fr.diffusion.hit_move_cap ? ", which stopped at the move cap (" + std::to_string(fr.diffusion.moves) +
+                                                           " moves; raise max_moves, --max-moves)"
+                                                     : ", which did not converge") +
                         ": the foliation is not harmonic, no natural coordinates");
     pole_where = where;  // the warning, once the natural coordinates say what became of them
   }

@@ -9,7 +9,8 @@ trap 'rm -rf "$tmp"' EXIT
 fail=0
 pass=0
 
-# expect NAME PATTERN -- command...: exit 2, exactly one stderr line, starting "error:" and matching PATTERN.
+# expect NAME PATTERN -- command...: exit 2 (EXPECT_RC=N: N), exactly one stderr line, starting
+# "error:" and matching PATTERN.
 expect() {
   local name=$1 pattern=$2
   shift 3
@@ -17,7 +18,7 @@ expect() {
   local rc=$?
   local lines
   lines=$(wc -l <"$tmp/err")
-  if [ "$rc" -eq 2 ] && [ "$lines" -eq 1 ] && grep -q "^error: .*$pattern" "$tmp/err"; then
+  if [ "$rc" -eq "${EXPECT_RC:-2}" ] && [ "$lines" -eq 1 ] && grep -q "^error: .*$pattern" "$tmp/err"; then
     pass=$((pass + 1))
   else
     echo "FAIL $name: exit $rc, stderr:" >&2
@@ -81,6 +82,8 @@ expect malformed_loops "not valid JSON" -- "$hqd" foliate "$tmp/g2.obj" --loops 
 expect missing_loops "cannot open loops file" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/none.json"
 expect no_loops "no loops" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/empty.json"
 expect negative_weight "weight must be positive" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/negative.json"
+# A run stopped by the move cap is a solver error (exit 1) that says so.
+EXPECT_RC=1 expect move_cap "which stopped at the move cap (.* moves; raise max_moves, --max-moves)" -- "$hqd" param "$tmp/g2.obj" --loops auto --max-moves 1000 --quiet --out "$tmp/x.obj"
 expect light_weight "loop 1: weight 1e-07 is less than 1e-06 of the largest weight (1)" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/light.json"
 expect contractible_or_edge "loop 0" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/tri.json"
 expect crossing "not disjoint" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/twice.json"
