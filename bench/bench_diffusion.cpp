@@ -397,7 +397,13 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--tol") && i + 1 < argc) tol = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--cap") && i + 1 < argc) cap = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--configs") && i + 1 < argc) n = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--stage1-tol") && i + 1 < argc) g_stage1_tolerance = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--stage1-tol") && i + 1 < argc) {
+      g_stage1_tolerance = std::atof(argv[++i]);
+      if (!(g_stage1_tolerance > 0.0)) {
+        std::fprintf(stderr, "error: --stage1-tol must be a positive number\n");
+        return 2;
+      }
+    }
     else if (!std::strcmp(argv[i], "--warm") && i + 1 < argc) k.warm = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--repair") && i + 1 < argc) k.repair = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--whitehead-up-to") && i + 1 < argc) whitehead_up_to = std::atoi(argv[++i]);

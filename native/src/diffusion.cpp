@@ -421,6 +421,7 @@ DiffusionResult whitehead_stages(const Connectivity& c, const std::vector<double
 DiffusionResult diffuse(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F0,
                         double weight_max, const DiffusionOptions& opts) {
   if (!(weight_max > 0.0)) throw InvalidInput("the largest loop weight must be positive");
+  if (!(opts.stage1_tolerance > 0.0)) throw InvalidInput("stage1_tolerance must be positive");
   if (F0.size() != static_cast<size_t>(c.n_edges) || alpha.size() != static_cast<size_t>(c.n_edges))
     throw InvalidInput("foliation and weights must have one value per edge");
   if (opts.solver == DiffusionSolver::Fast && opts.method == DiffusionMethod::ThreeStep)

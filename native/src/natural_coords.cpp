@@ -660,12 +660,23 @@ double u_transitions(const Working& w, const UIntegration& ui, std::vector<Arc>&
         progress = true;
       }
     }
+    // The rule must also hold at every other node whose arcs are all known now (each inferred
+    // arc's far end among them); a node where it does not would be a wrong sign.
+    for (const auto& [v, list] : ends) {
+      if (w.zero_index[v] == kNoParity) continue;
+      int product = (w.zero_index[v] % 2 == 0) ? 1 : -1;
+      bool all = true;
+      for (int ai : list) all = all && known[ai], product *= arcs[ai].sign;
+      if (all && product != 1)
+        throw SolverError("seam signs: the transitions around working vertex " + str(v) + " do not compose to (-1)^" +
+                          str(w.zero_index[v]));
+    }
     for (size_t ai = 0; ai < arcs.size(); ++ai)
       if (!known[ai])
         throw SolverError("seam arc " + str(static_cast<int>(ai)) + " (working vertices " + str(arcs[ai].vertices.front()) +
                           " to " + str(arcs[ai].vertices.back()) +
-                          "): u is level along it and beside it, and no end fixes its sign; a tighter diffusion tolerance "
-                          "usually separates the zeros there");
+                          "): u is level along it and beside it, and no end fixes its sign; a tighter diffusion tolerance may "
+                          "separate the zeros there");
   }
   double worst = 0.0;
   for (Arc& a : arcs) {

@@ -203,6 +203,7 @@ TEST(Diffusion, LooseToleranceStillGivesAPoleFreeFoliation) {
     o.diffusion.fast.fallback = false;
     return foliate(L.mesh, L.report, configs[0], o);
   };
+  EXPECT_THROW(run(DiffusionSolver::Fast, 1e-3, 0.0), InvalidInput);
   const auto early = run(DiffusionSolver::Fast, 1e-3, 1.0);
   ASSERT_FALSE(early.singularities.poles.empty()) << "stage 1 at 1e-3 no longer leaves poles here: the test needs a new case";
   double previous = std::numeric_limits<double>::infinity();

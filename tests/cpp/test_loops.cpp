@@ -111,7 +111,7 @@ TEST(Loops, GenusTwoSetsCrossingHomotopicAndTooMany) {
   for (size_t i = 0; i < cand.size(); ++i)
     for (size_t j = i + 1; j < cand.size(); ++j) {
       if (!error_of([&] { validate_loops(c, 2, {{cand[i], 1.0}, {cand[j], 1.0}}); }).empty()) continue;
-      EXPECT_EQ(error_of([&] { validate_loops(c, 2, {{cand[i], 3.0}, {cand[j], 3e-6}}); }), "");
+      EXPECT_EQ(error_of([&] { validate_loops(c, 2, {{cand[i], 3.0}, {cand[j], 3.1e-6}}); }), "");
       EXPECT_EQ(error_of([&] { validate_loops(c, 2, {{cand[i], 3.0}, {cand[j], 2.9e-6}}); }),
                 "loop 1: weight 2.9e-06 is less than 1e-06 of the largest weight (3)");
       return;

@@ -487,7 +487,8 @@ TEST(NaturalCoords, CoincidentZerosMergeIntoOneDoubleZero) {
 // Two zeros on one face whose values are all 0 (a foliation diffused to a loose tolerance:
 // procedural genus 3, resolution 33, its first handle loop, Fast at 1e-4): the cut arc between
 // them is level on both sides, so no edge gives its transition's sign.  The holonomy does: the
-// signs of the arc ends at a zero of index k multiply to (-1)^k.  Before, natural_coordinates
+// signs of the arc ends at a zero of index k multiply to (-1)^k (every node is checked after the
+// inference: the opposite sign fails there, "seam signs").  Before, natural_coordinates
 // refused ("u is level on both sides"); now the UVs are a seamless disk with every zero (the two
 // are joined by a saddle connection, level in u but not a point: they are not merged).  The map
 // is poor (qc_mean 7.6e4, 1687 of 20150 faces flipped); so is this loop's at 1e-4 on the mesh

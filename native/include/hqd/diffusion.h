@@ -93,7 +93,8 @@ struct DiffusionOptions {
   /// Stage 1 stops at min(tolerance, stage1_tolerance): it builds the foliation graph, and a
   /// front that stops early leaves a wide unvisited region whose stage-2 strips end in poles no
   /// move removes.  With tolerance 1e-4 and one handle loop, gen:3:33 (10k vertices) ended with
-  /// 2,440 poles under both solvers; at this value it converges pole-free (docs/benchmarks.md).
+  /// 2,440 poles under both solvers; at this value it converges pole-free
+  /// (docs/algorithm-notes.md Sec. 10).  Must be > 0.
   /// At the default tolerance nothing changes.
   double stage1_tolerance = 1e-7;
   double tight_tolerance = 1e-12;   ///< tight-corner / zero test, relative to the largest weight
