@@ -147,6 +147,7 @@ struct Outcome {
   bool ok = false;
   double seconds = 0.0;        // foliate(), loops to foliation
   double solve_seconds = 0.0;  // Fast: assembling and factorizing
+  double stage1_seconds = 0.0; // stage 1 (Fast: its sweeps and their solves)
   long long moves = 0;
   int solves = 0, rounds = 0;
   double energy = 0.0;
@@ -205,7 +206,8 @@ Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const Fol
         uv_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         qc_mean = nc.metrics.qc_mean;
       }
-      const double d[6] = {r.seconds_total, r.diffusion.solve_seconds, r.diffusion.energy, 0.0, uv_seconds, qc_mean};
+      const double d[6] = {r.seconds_total, r.diffusion.solve_seconds, r.diffusion.energy, r.diffusion.stages[0].seconds,
+                           uv_seconds, qc_mean};
       const long long l[8] = {r.diffusion.moves, r.diffusion.solves, r.diffusion.rounds, r.diffusion.converged,
                               static_cast<long long>(sing.poles.size()), sing.invalid_faces,
                               static_cast<long long>(sing.zeros.size()), r.diffusion.fell_back};
@@ -235,6 +237,7 @@ Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const Fol
     out.fell_back = l[7] != 0;
     out.seconds = d[0];
     out.solve_seconds = d[1];
+    out.stage1_seconds = d[3];
     out.energy = d[2];
     out.moves = l[0];
     out.solves = static_cast<int>(l[1]);
@@ -335,9 +338,9 @@ int compare(const std::vector<std::string>& meshes, int n, double tol, long long
 }
 
 int series(const std::vector<std::string>& meshes, double tol, long long cap, int whitehead_up_to, const FastKnobs& k) {
-  std::printf("| mesh | genus | vertices | solver | seconds | moves | moves/vertex | solves | rounds | solve seconds | energy | zeros | poles | converged | fell back | peak MiB |%s\n",
+  std::printf("| mesh | genus | vertices | solver | seconds | stage 1 seconds | moves | moves/vertex | solves | rounds | solve seconds | energy | zeros | poles | converged | fell back | peak MiB |%s\n",
               k.uv ? " UV seconds | loops to UVs | qc_mean |" : "");
-  std::printf("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|%s\n", k.uv ? "---:|---:|---:|" : "");
+  std::printf("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|%s\n", k.uv ? "---:|---:|---:|" : "");
   std::vector<double> lx, ly;
   for (const auto& arg : meshes) {
     const auto m = load(arg);
@@ -348,12 +351,13 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
       if (!fast && m.report.vertices > whitehead_up_to) continue;
       const Outcome o = run_child(m, configs[0], solver_options(solver, tol, cap, k), k.uv);
       if (!o.ok) {
-        std::printf("| %s | %d | %d | %s | failed | | | | | | | | | | |\n", label(arg).c_str(), m.report.genus,
+        std::printf("| %s | %d | %d | %s | failed | | | | | | | | | | | |\n", label(arg).c_str(), m.report.genus,
                     m.report.vertices, fast ? "fast" : "whitehead");
         continue;
       }
-      std::printf("| %s | %d | %d | %s | %.3f | %lld | %.1f | %d | %d | %.3f | %.12g | %zu | %d | %s | %s | %.0f |",
-                  label(arg).c_str(), m.report.genus, m.report.vertices, fast ? "fast" : "whitehead", o.seconds, o.moves,
+      std::printf("| %s | %d | %d | %s | %.3f | %.3f | %lld | %.1f | %d | %d | %.3f | %.12g | %zu | %d | %s | %s | %.0f |",
+                  label(arg).c_str(), m.report.genus, m.report.vertices, fast ? "fast" : "whitehead", o.seconds,
+                  o.stage1_seconds, o.moves,
                   static_cast<double>(o.moves) / m.report.vertices, o.solves, o.rounds, o.solve_seconds, o.energy,
                   o.zeros.size(), o.poles, o.converged ? "yes" : "no", o.fell_back ? "yes" : "no", o.peak_mib);
       if (k.uv && o.uv_seconds >= 0.0)
