@@ -22,7 +22,8 @@
 // memory (ru_maxrss) is its own; it prints seconds, moves, solves, energy, the relative energy gap
 // to Whitehead, the largest edge difference (relative to the largest weight), whether the zeros
 // are the same vertices / faces, zeros, poles, invalid faces and peak memory.  `series` runs Fast
-// (and Whitehead up to NV vertices) on each mesh and fits seconds ~ n^p by least squares in log-log;
+// (and Whitehead up to NV vertices) on each mesh, with the seconds of stage 1 among the total, and
+// fits seconds ~ n^p by least squares in log-log;
 // with --uv it also times natural_coordinates() on the result (loops to UVs = both).
 #include "hqd/errors.h"
 #include "hqd/generate.h"
