@@ -141,6 +141,19 @@ def test_automatic_loops_when_none_given():
     assert r.report["uv"]["flipped_faces"] == 0
 
 
+def test_auto_loops_by_name_as_on_the_command_line():
+    V, F = hqd.generate_surface(2, 8)
+    r = hqd.parameterize(V, F, "auto:tunnels")
+    assert r.automatic_loops and r.report["loops_source"] == "auto:tunnels"
+    assert hqd.parameterize(V, F, "auto").report["loops_source"] == "auto:handles"
+    with pytest.raises(hqd.InvalidInput, match="'auto\\[:MODE\\]', got 'automatic'"):
+        hqd.parameterize(V, F, "automatic")
+    with pytest.raises(hqd.InvalidInput, match="loop mode"):
+        hqd.parameterize(V, F, "auto:best")
+    with pytest.raises(hqd.InvalidInput, match="integer vertex indices"):
+        hqd.parameterize(V, F, [["a", "b", "c"]])
+
+
 def test_weights_scale_the_foliation():
     V, F = hqd.make_torus(24, 10)
     loop = [i * 10 for i in range(24)]  # j = 0: a longitude (vertex i * nv + j)

@@ -96,9 +96,10 @@ def parameterize(
     """Global conformal parameterization of a closed triangle mesh of genus >= 1.
 
     vertices: (V, 3) floats; triangles: (F, 3) vertex indices, consistently oriented.
-    loops: closed edge loops as vertex cycles (last vertex not repeated); None or [] finds
-        them automatically (`auto_mode`: "handles", "tunnels" or "pants"; where the pants
-        search gets stuck it continues with the loops found, and `warnings` says so).
+    loops: closed edge loops as vertex cycles (last vertex not repeated); None, [] or "auto"
+        finds them automatically (`auto_mode`: "handles", "tunnels" or "pants", or the string
+        "auto:MODE"; where the pants search gets stuck it continues with the loops found, and
+        `warnings` says so).
     weights: one positive weight per loop (default 1).
     v_method: "lsq" (seamless least-squares conjugate, default) or "dual" (the paper's Alg. 3).
     diffusion: "three-step" (the paper's Algorithm 2) or "gtp" (the baseline).
@@ -116,8 +117,16 @@ def parameterize(
         SolverError).  Poles of a run that did not converge, or inside faces, always raise.
     progress: progress(stage, fraction) -> None/True to go on, False to cancel (raises Cancelled).
     """
+    if isinstance(loops, str):  # "auto" or "auto:MODE", as the command line's --loops
+        if loops != "auto" and not loops.startswith("auto:"):
+            raise InvalidInput(f"loops must be vertex cycles, None, or 'auto[:MODE]', got '{loops}'")
+        auto_mode = loops[5:] if loops.startswith("auto:") else auto_mode
+        loops = None
     if loops is not None:
-        loops = [[int(v) for v in loop] for loop in loops]
+        try:
+            loops = [[int(v) for v in loop] for loop in loops]
+        except (TypeError, ValueError):
+            raise InvalidInput("loops must be sequences of integer vertex indices") from None
         if not loops:
             loops = None
     if weights is not None:
