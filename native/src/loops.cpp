@@ -101,10 +101,12 @@ void validate_loops(const Connectivity& c, int genus, const std::vector<Loop>& l
   std::vector<int> owner(c.n_vertices, -1);
   for (int i = 0; i < n_loops; ++i) {
     const auto& L = loops[i];
-    if (!std::isfinite(L.weight) || L.weight <= 0.0)
-      throw InvalidInput(loop_name(i) + ": weight must be positive (got " + std::to_string(L.weight) + ")");
+    char buf[160];
+    if (!std::isfinite(L.weight) || L.weight <= 0.0) {
+      std::snprintf(buf, sizeof buf, ": weight must be positive (got %g)", L.weight);
+      throw InvalidInput(loop_name(i) + buf);
+    }
     if (L.weight < kMinWeightRatio * wmax) {
-      char buf[160];
       std::snprintf(buf, sizeof buf, ": weight %g is less than %g of the largest weight (%g)", L.weight, kMinWeightRatio, wmax);
       throw InvalidInput(loop_name(i) + buf);
     }

@@ -52,7 +52,9 @@ TEST(Loops, EachMalformedLoopIsNamed) {
             std::string::npos);
   auto bad_weight = L;
   bad_weight.weight = -1.0;
-  EXPECT_NE(error_of([&] { validate_loops(t.c, 1, {bad_weight}); }).find("loop 0: weight must be positive"), std::string::npos);
+  EXPECT_EQ(error_of([&] { validate_loops(t.c, 1, {bad_weight}); }), "loop 0: weight must be positive (got -1)");
+  bad_weight.weight = -1e-9;  // printed as a number, not "-0.000000"
+  EXPECT_EQ(error_of([&] { validate_loops(t.c, 1, {bad_weight}); }), "loop 0: weight must be positive (got -1e-09)");
   auto gap = L;
   gap.vertices.erase(gap.vertices.begin() + 2);
   EXPECT_NE(error_of([&] { validate_loops(t.c, 1, {gap}); }).find("not joined by a mesh edge"), std::string::npos);
