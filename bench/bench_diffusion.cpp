@@ -7,7 +7,8 @@
 //   bench_diffusion series [--tol T] [--whitehead-up-to NV] [--uv] MESH_OR_GENERATOR...
 //   (compare and series also take --fixed-zero-spokes: the first Fast rule, --no-absorb: Fast
 //   without absorbing stuck poles, --no-pole-repair: Fast without pole_repair.h, and --no-local:
-//   every Fast round solving the whole mesh, all for
+//   every Fast round solving the whole mesh, --local-rounds N: N patch rounds between two
+//   whole-mesh ones (FastDiffusionOptions::local_rounds), all for
 //   comparison; every mode takes --triangulation clamp|intrinsic|auto, default clamp: the input
 //   triangulation, and --loops handles|tunnels|pants: that automatic system instead of the
 //   shuffled configurations, and --stage1-tol T: DiffusionOptions::stage1_tolerance, 1 for
@@ -279,6 +280,7 @@ struct FastKnobs {
   bool no_absorb = false;          // --no-absorb: Fast without absorbing stuck poles (comparison)
   bool no_pole_repair = false;     // --no-pole-repair: Fast without pole_repair.h (comparison)
   bool no_local = false;           // --no-local: every Fast round solves the whole mesh (comparison)
+  int local_rounds = -1;           // --local-rounds N: FastDiffusionOptions::local_rounds (< 0: default)
   bool uv = false;                 // --uv (series): also time the natural coordinates
 };
 
@@ -297,6 +299,7 @@ FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap,
   o.diffusion.fast.absorb_stuck_poles = !k.no_absorb;
   if (k.no_pole_repair) o.diffusion.fast.pole_repair_passes = 0;
   if (k.no_local) o.diffusion.fast.local_rounds = 0;
+  if (k.local_rounds >= 0) o.diffusion.fast.local_rounds = k.local_rounds;
   o.triangulation = g_triangulation;
   return o;
 }
@@ -389,7 +392,7 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--stage1-tol T] [--cap MOVES] "
-                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--local-rounds N] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -419,6 +422,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-absorb")) k.no_absorb = true;
     else if (!std::strcmp(argv[i], "--no-pole-repair")) k.no_pole_repair = true;
     else if (!std::strcmp(argv[i], "--no-local")) k.no_local = true;
+    else if (!std::strcmp(argv[i], "--local-rounds") && i + 1 < argc) k.local_rounds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--loops") && i + 1 < argc) g_loops = argv[++i];
     else if (!std::strcmp(argv[i], "--uv")) k.uv = true;
     else if (!std::strcmp(argv[i], "--triangulation") && i + 1 < argc) {
@@ -434,7 +438,7 @@ int main(int argc, char** argv) {
     else if (!std::strncmp(argv[i], "--", 2)) {
       // Never a mesh name: an option given last without its value, or an unknown one.
       static const char* const kValued[] = {"--tol", "--stage1-tol", "--cap", "--configs", "--warm", "--repair", "--whitehead-up-to",
-                                            "--only", "--sweep", "--loops", "--triangulation"};
+                                            "--only", "--sweep", "--loops", "--triangulation", "--local-rounds"};
       for (const char* v : kValued)
         if (!std::strcmp(argv[i], v)) {
           std::fprintf(stderr, "error: option %s needs a value\n", argv[i]);
