@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace hqd {
@@ -591,6 +592,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
 
   bool converged = false, stalled = false;
   int plateau = 0;
+  size_t poles_before = std::numeric_limits<size_t>::max();  // at the end of the last pass
   double previous_energy = dirichlet_energy(alpha, F);
   if (!capped) whitehead(std::max(opts.fast.warm_tolerance, opts.tolerance), cap - moves);
   const long long repair = opts.fast.repair_moves > 0 ? opts.fast.repair_moves : std::max(1000, c.n_vertices);
@@ -641,7 +643,13 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   }
   // Poles that no move removes (dead-end strips of the foliation graph): collapse each into a
   // zero by a regular disk (pole_repair.h), then run the rounds again.
-  if (capped || pass >= opts.fast.pole_repair_passes || classify(c, F, tau).poles.empty()) break;
+  const size_t poles_now = classify(c, F, tau).poles.size();
+  if (capped || pass >= opts.fast.pole_repair_passes || poles_now == 0) break;
+  // Once the rounds are used up, a pass is a repair and the plain Whitehead finish from it; one
+  // that left as many poles as the pass before will not do better the next time (seahorse_50k's
+  // handles: 19 poles after each of passes 1 to 8, 40-85 s each; docs/benchmarks.md).
+  if (round >= opts.fast.max_rounds && poles_now >= poles_before) break;
+  poles_before = poles_now;
   // The pass must leave every loop's class-test measure at least its value on F(0)
   // (pole_repair.h): checked once for the whole pass.  If some loops fall below, the pass is
   // redone with those loops checked after every disk and the others once at the end; if one of

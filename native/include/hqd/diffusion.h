@@ -71,7 +71,8 @@ struct FastDiffusionOptions {
   bool absorb_stuck_poles = true;  ///< DiffusionOptions::absorb_stuck_poles for Fast's Whitehead moves
   int pole_repair_passes = 8;      ///< stage 3 ended with poles: replace a disk around each
                                    ///< (pole_repair.h) and run the rounds again, at most this
-                                   ///< often; 0: never
+                                   ///< often (after max_rounds, only while a pass removes
+                                   ///< poles); 0: never
 };
 
 /// Reported to the progress callback; return false from it to cancel (throws Cancelled).

@@ -47,7 +47,9 @@
 //      half the mesh or more is solved whole).  The stopping rule is checked on the whole mesh.
 //   4. poles left (at the tips of dead-end strips of the foliation graph, where no move removes
 //      them): each is collapsed into a zero by a regular disk (pole_repair.h), checked against
-//      the loops' class floors, and step 3 runs again; at most `fast.pole_repair_passes` times.
+//      the loops' class floors, and step 3 runs again; at most `fast.pole_repair_passes` times,
+//      and once the rounds are used up (step 3 is then the plain Whitehead finish alone) only
+//      while each pass ends with fewer poles than the one before.
 // Every step lowers the energy and keeps F valid; zeros move only by Whitehead moves and by the
 // disks of step 4.
 // docs/benchmarks.md measures it against the Whitehead solver.
