@@ -604,6 +604,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   // A patch of half the mesh or more is solved as the whole mesh (its ordering is cached).
   std::vector<int> patch;
   int local_streak = 0;
+  const bool finish_only = round >= opts.fast.max_rounds;  // no rounds left for this pass
   for (; round < opts.fast.max_rounds && !capped && !converged; ++round) {
     const bool local = local_streak < opts.fast.local_rounds && !patch.empty() &&
                        2 * static_cast<long long>(patch.size()) < c.n_vertices;
@@ -646,9 +647,10 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   const size_t poles_now = classify(c, F, tau).poles.size();
   if (capped || pass >= opts.fast.pole_repair_passes || poles_now == 0) break;
   // Once the rounds are used up, a pass is a repair and the plain Whitehead finish from it; one
-  // that left as many poles as the pass before will not do better the next time (seahorse_50k's
-  // handles: 19 poles after each of passes 1 to 8, 40-85 s each; docs/benchmarks.md).
-  if (round >= opts.fast.max_rounds && poles_now >= poles_before) break;
+  // that left no fewer poles than the pass before will not do better the next time
+  // (seahorse_50k's handles: 19 poles after each of passes 2 to 8, 21-85 s each;
+  // docs/benchmarks.md).
+  if (finish_only && poles_now >= poles_before) break;
   poles_before = poles_now;
   // The pass must leave every loop's class-test measure at least its value on F(0)
   // (pole_repair.h): checked once for the whole pass.  If some loops fall below, the pass is
