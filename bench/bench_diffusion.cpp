@@ -14,7 +14,10 @@
 //   shuffled configurations, and --stage1-tol T: DiffusionOptions::stage1_tolerance, 1 for
 //   stage 1 stopping at the final tolerance as it did before that option)
 //
-// A mesh argument is a file, or "gen:G:RES" for generate_surface({G, RES}).
+// A mesh argument is a file, or "gen:G:RES" for generate_surface({G, RES}), or "gen:G:RES:S" for
+// that mesh split S times at its edge midpoints (subdivide_midpoints; 4^S times the faces).
+// Fast runs take the coarse-to-fine start wherever it applies (FoliateOptions::coarse_to_fine);
+// --no-coarse-to-fine turns it off, for comparison.
 // `scaling` uses the first automatic loop of each mesh; it prints a Markdown table of vertices,
 // moves, energy, seconds, poles and zeros per method.  `robustness` runs N automatic loop
 // configurations per mesh and counts how many end with poles under each method.
@@ -31,6 +34,7 @@
 #include "hqd/loop_search.h"
 #include "hqd/natural_coords.h"
 #include "hqd/pipeline.h"
+#include "hqd/subdivision.h"
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -53,8 +57,12 @@ namespace {
 LoadedMesh load(const std::string& arg) {
   if (arg.rfind("gen:", 0) == 0) {
     int g = 0, res = 0;
-    if (std::sscanf(arg.c_str(), "gen:%d:%d", &g, &res) != 2) throw InvalidInput("bad generator spec " + arg);
-    return load_mesh(soup_of(generate_surface({g, res})));
+    int splits = 0;
+    const int n = std::sscanf(arg.c_str(), "gen:%d:%d:%d", &g, &res, &splits);
+    if (n < 2 || splits < 0 || splits > 4) throw InvalidInput("bad generator spec " + arg);
+    MeshSoup s = soup_of(generate_surface({g, res}));
+    for (int i = 0; i < splits; ++i) s = subdivide_midpoints(s, build_connectivity(build_mesh(s)));
+    return load_mesh(s);
   }
   return load_mesh(arg);
 }
@@ -159,6 +167,7 @@ struct Outcome {
   std::vector<double> values;              // on the triangulation diffused on
   double peak_mib = 0.0;
   bool fell_back = false;      // Fast redone by Whitehead
+  int coarse_levels = 0;       // FoliateResult::coarse_levels (solves and rounds are the top level's)
   double uv_seconds = -1.0;    // --uv: natural_coordinates() after foliate(); < 0 if not run
   double qc_mean = 0.0;        // --uv
 };
@@ -210,11 +219,11 @@ Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const Fol
       }
       const double d[6] = {r.seconds_total, r.diffusion.solve_seconds, r.diffusion.energy, r.diffusion.stages[0].seconds,
                            uv_seconds, qc_mean};
-      const long long l[8] = {r.diffusion.moves, r.diffusion.solves, r.diffusion.rounds, r.diffusion.converged,
+      const long long l[9] = {r.diffusion.moves, r.diffusion.solves, r.diffusion.rounds, r.diffusion.converged,
                               static_cast<long long>(sing.poles.size()), sing.invalid_faces,
-                              static_cast<long long>(sing.zeros.size()), r.diffusion.fell_back};
+                              static_cast<long long>(sing.zeros.size()), r.diffusion.fell_back, r.coarse_levels};
       put(fds[1], d, 6);
-      put(fds[1], l, 8);
+      put(fds[1], l, 9);
       for (const auto& z : sing.zeros) {
         const int zz[2] = {z.is_face ? 1 : 0, z.id};
         put(fds[1], zz, 2);
@@ -232,8 +241,9 @@ Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const Fol
   ::close(fds[1]);
   Outcome out;
   double d[6];
-  long long l[8];
-  if (get(fds[0], d, 6) && get(fds[0], l, 8)) {
+  long long l[9];
+  if (get(fds[0], d, 6) && get(fds[0], l, 9)) {
+    out.coarse_levels = static_cast<int>(l[8]);
     out.uv_seconds = d[4];
     out.qc_mean = d[5];
     out.fell_back = l[7] != 0;
@@ -281,6 +291,7 @@ struct FastKnobs {
   bool no_pole_repair = false;     // --no-pole-repair: Fast without pole_repair.h (comparison)
   bool no_local = false;           // --no-local: every Fast round solves the whole mesh (comparison)
   int local_rounds = -1;           // --local-rounds N: FastDiffusionOptions::local_rounds (< 0: default)
+  bool no_c2f = false;             // --no-coarse-to-fine: FoliateOptions::coarse_to_fine off
   bool uv = false;                 // --uv (series): also time the natural coordinates
 };
 
@@ -301,6 +312,7 @@ FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap,
   if (k.no_local) o.diffusion.fast.local_rounds = 0;
   if (k.local_rounds >= 0) o.diffusion.fast.local_rounds = k.local_rounds;
   o.triangulation = g_triangulation;
+  o.coarse_to_fine = !k.no_c2f;
   return o;
 }
 
@@ -342,9 +354,9 @@ int compare(const std::vector<std::string>& meshes, int n, double tol, long long
 }
 
 int series(const std::vector<std::string>& meshes, double tol, long long cap, int whitehead_up_to, const FastKnobs& k) {
-  std::printf("| mesh | genus | vertices | solver | seconds | stage 1 seconds | moves | moves/vertex | solves | rounds | solve seconds | energy | zeros | poles | converged | fell back | peak MiB |%s\n",
+  std::printf("| mesh | genus | vertices | solver | seconds | stage 1 seconds | moves | moves/vertex | solves | rounds | solve seconds | energy | zeros | poles | converged | fell back | coarse levels | peak MiB |%s\n",
               k.uv ? " UV seconds | loops to UVs | qc_mean |" : "");
-  std::printf("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|%s\n", k.uv ? "---:|---:|---:|" : "");
+  std::printf("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|---:|%s\n", k.uv ? "---:|---:|---:|" : "");
   std::vector<double> lx, ly;
   for (const auto& arg : meshes) {
     const auto m = load(arg);
@@ -355,15 +367,16 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
       if (!fast && m.report.vertices > whitehead_up_to) continue;
       const Outcome o = run_child(m, configs[0], solver_options(solver, tol, cap, k), k.uv);
       if (!o.ok) {
-        std::printf("| %s | %d | %d | %s | failed | | | | | | | | | | | |\n", label(arg).c_str(), m.report.genus,
+        std::printf("| %s | %d | %d | %s | failed | | | | | | | | | | | | |\n", label(arg).c_str(), m.report.genus,
                     m.report.vertices, fast ? "fast" : "whitehead");
         continue;
       }
-      std::printf("| %s | %d | %d | %s | %.3f | %.3f | %lld | %.1f | %d | %d | %.3f | %.12g | %zu | %d | %s | %s | %.0f |",
+      std::printf("| %s | %d | %d | %s | %.3f | %.3f | %lld | %.1f | %d | %d | %.3f | %.12g | %zu | %d | %s | %s | %d | %.0f |",
                   label(arg).c_str(), m.report.genus, m.report.vertices, fast ? "fast" : "whitehead", o.seconds,
                   o.stage1_seconds, o.moves,
                   static_cast<double>(o.moves) / m.report.vertices, o.solves, o.rounds, o.solve_seconds, o.energy,
-                  o.zeros.size(), o.poles, o.converged ? "yes" : "no", o.fell_back ? "yes" : "no", o.peak_mib);
+                  o.zeros.size(), o.poles, o.converged ? "yes" : "no", o.fell_back ? "yes" : "no", o.coarse_levels,
+                  o.peak_mib);
       if (k.uv && o.uv_seconds >= 0.0)
         std::printf(" %.3f | %.3f | %.4f |", o.uv_seconds, o.seconds + o.uv_seconds, o.qc_mean);
       else if (k.uv)
@@ -392,7 +405,7 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--stage1-tol T] [--cap MOVES] "
-                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--local-rounds N] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--local-rounds N] [--no-coarse-to-fine] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -422,6 +435,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-absorb")) k.no_absorb = true;
     else if (!std::strcmp(argv[i], "--no-pole-repair")) k.no_pole_repair = true;
     else if (!std::strcmp(argv[i], "--no-local")) k.no_local = true;
+    else if (!std::strcmp(argv[i], "--no-coarse-to-fine")) k.no_c2f = true;
     else if (!std::strcmp(argv[i], "--local-rounds") && i + 1 < argc) k.local_rounds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--loops") && i + 1 < argc) g_loops = argv[++i];
     else if (!std::strcmp(argv[i], "--uv")) k.uv = true;

@@ -14,6 +14,7 @@ add_library(hqd
   src/fast_diffusion.cpp
   src/pole_repair.cpp
   src/pipeline.cpp
+  src/subdivision.cpp
   src/generate.cpp
   src/uv_output.cpp
   src/natural_coords.cpp

@@ -1,18 +1,20 @@
 // hqd: command-line front end of the library.
 //
 //   hqd info MESH
-//   hqd generate --genus G [--resolution N] --out MESH.obj          (G 1..10, N >= 4, default 32)
+//   hqd generate --genus G [--resolution N] [--subdivide K] --out MESH.obj   (G 1..10, N >= 4, default 32; K 0..4)
 //   hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]
 //   hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels|pants] [--diffusion three-step|gtp] [--tol T] [--max-moves N]
-//               [--solver fast|whitehead] [--triangulation auto|intrinsic|clamp]
+//               [--solver fast|whitehead] [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|off]
 //               [--report REPORT.json] [--foliation-out F.json] [--quiet]
 //   hqd param MESH --loops LOOPS.json|auto[:handles|tunnels|pants] --out OUT.obj [--v-method lsq|dual]
 //               [--diffusion three-step|gtp] [--tol T] [--max-moves N] [--solver fast|whitehead]
-//               [--triangulation auto|intrinsic|clamp] [--poles cones|error] [--report REPORT.json]
-//               [--uv-svg LAYOUT.svg] [--quiet]
+//               [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|off] [--poles cones|error]
+//               [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]
 //
 // --tol: a finite number > 0 (default 1e-7); --max-moves: a total move cap >= 1, or 0 for the
 // default (20000 per vertex).
+// --coarse-to-fine: with the fast solver, a mesh that is a 1-to-4 split of a coarser one is
+// diffused there first (subdivision.h); off: always from F(0).
 // --poles: what param does with poles the diffusion leaves: cones (default; cone points of angle
 // pi in the UVs, with a warning) or error.
 // Exit codes: 0 ok, 2 bad input (one line "error: ..." on stderr), 1 the solver did not reach a
@@ -27,6 +29,7 @@
 #include "hqd/parameterize.h"
 #include "hqd/pipeline.h"
 #include "hqd/report.h"
+#include "hqd/subdivision.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/System/omstream.hh>
@@ -48,15 +51,15 @@ namespace {
 const char* kUsage =
     "usage:\n"
     "  hqd info MESH\n"
-    "  hqd generate --genus G [--resolution N] --out MESH.obj   (G 1..10, N >= 4, default 32)\n"
+    "  hqd generate --genus G [--resolution N] [--subdivide K] --out MESH.obj   (G 1..10, N >= 4, default 32; K 0..4)\n"
     "  hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]\n"
     "  hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels|pants] [--diffusion three-step|gtp] [--tol T]\n"
     "              [--max-moves N] [--solver fast|whitehead] [--triangulation auto|intrinsic|clamp]\n"
-    "              [--report REPORT.json] [--foliation-out F.json] [--quiet]\n"
+    "              [--coarse-to-fine auto|off] [--report REPORT.json] [--foliation-out F.json] [--quiet]\n"
     "  hqd param MESH --loops LOOPS.json|auto[:handles|tunnels|pants] --out OUT.obj [--v-method lsq|dual]\n"
     "              [--diffusion three-step|gtp] [--tol T] [--max-moves N] [--solver fast|whitehead]\n"
-    "              [--triangulation auto|intrinsic|clamp] [--poles cones|error] [--report REPORT.json]\n"
-    "              [--uv-svg LAYOUT.svg] [--quiet]\n"
+    "              [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|off] [--poles cones|error]\n"
+    "              [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]\n"
     "  (--tol T: finite, > 0, default 1e-7; --max-moves N: >= 1, 0 = default, 20000 per vertex)\n";
 
 struct Args {
@@ -72,8 +75,8 @@ struct Args {
 // The options of foliate and param; write_failure_report reads a command line with them too.
 const std::vector<std::string> kRunFlags = {"quiet"};
 const std::vector<std::string> kFoliateOptions = {"loops",  "diffusion", "tol",    "max-moves",
-                                                  "triangulation", "solver", "report", "foliation-out"};
-const std::vector<std::string> kParamOptions = {"loops",  "diffusion", "tol",    "max-moves", "triangulation", "solver",
+                                                  "triangulation", "solver", "coarse-to-fine", "report", "foliation-out"};
+const std::vector<std::string> kParamOptions = {"loops",  "diffusion", "tol",    "max-moves", "triangulation", "solver", "coarse-to-fine",
                                                 "v-method", "out",     "report", "uv-svg",    "poles"};
 
 // Set once a successful run has written its --report: a later failure (another output that
@@ -187,13 +190,23 @@ int cmd_info(int argc, char** argv) {
 }
 
 int cmd_generate(int argc, char** argv) {
-  Args a = parse(argc, argv, {}, {"genus", "resolution", "out"});
+  Args a = parse(argc, argv, {}, {"genus", "resolution", "subdivide", "out"});
   if (!a.has("out")) throw hqd::InvalidInput("generate needs --out MESH.obj");
   if (!a.has("genus")) throw hqd::InvalidInput("generate needs --genus G");
   hqd::GenerateOptions o;
   o.genus = static_cast<int>(to_int(a.get("genus"), "--genus"));
   o.resolution = static_cast<int>(to_int(a.get("resolution", "32"), "--resolution"));
-  const hqd::TriMesh mesh = hqd::generate_surface(o);
+  const long long splits = to_int(a.get("subdivide", "0"), "--subdivide");
+  if (splits < 0 || splits > 4) throw hqd::InvalidInput("--subdivide must be 0 to 4, got '" + a.get("subdivide") + "'");
+  hqd::TriMesh mesh = hqd::generate_surface(o);
+  if (static_cast<double>(mesh.n_vertices()) * std::pow(4.0, static_cast<double>(splits)) > 2e6)
+    throw hqd::InvalidInput("--subdivide " + a.get("subdivide") + " would make more than about 2M vertices from " +
+                            std::to_string(mesh.n_vertices()));
+  // --subdivide K: K midpoint splits (the same surface, 4^K times the faces; subdivision.h).
+  for (long long i = 0; i < splits; ++i) {
+    const hqd::MeshSoup s = hqd::soup_of(mesh);
+    mesh = hqd::build_mesh(hqd::subdivide_midpoints(s, hqd::build_connectivity(mesh)));
+  }
   if (!OpenMesh::IO::write_mesh(mesh, a.get("out"), OpenMesh::IO::Options(), 12))
     throw hqd::InvalidInput("cannot write '" + a.get("out") + "'");
   std::cout << "wrote " << a.get("out") << ": genus " << o.genus << ", " << mesh.n_vertices() << " vertices, "
@@ -274,6 +287,10 @@ FoliateRun prepare_foliate(const Args& a, bool find_auto) {
   if (solver == "fast") o.diffusion.solver = hqd::DiffusionSolver::Fast;
   else if (solver == "whitehead") o.diffusion.solver = hqd::DiffusionSolver::Whitehead;
   else throw hqd::InvalidInput("--solver must be fast or whitehead, got '" + solver + "'");
+  const std::string c2f = a.get("coarse-to-fine", "auto");
+  if (c2f == "auto") o.coarse_to_fine = true;
+  else if (c2f == "off") o.coarse_to_fine = false;
+  else throw hqd::InvalidInput("--coarse-to-fine must be auto or off, got '" + c2f + "'");
   const std::string tri = a.get("triangulation", "auto");
   if (tri == "intrinsic") o.triangulation = hqd::Triangulation::IntrinsicDelaunay;
   else if (tri == "clamp") o.triangulation = hqd::Triangulation::Clamp;

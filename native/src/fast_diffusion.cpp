@@ -656,8 +656,10 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   // (pole_repair.h): checked once for the whole pass.  If some loops fall below, the pass is
   // redone with those loops checked after every disk and the others once at the end; if one of
   // the others falls below then, it is redone with every loop checked after every disk.
-  if (floors.odd_edges.empty())
-    floors = opts.loop_odd_edges.empty() ? class_floors(c, initial, tau) : class_floors(c, initial, opts.loop_odd_edges);
+  if (floors.odd_edges.empty()) {
+    const std::vector<double>& f0 = opts.class_reference.empty() ? initial : opts.class_reference;
+    floors = opts.loop_odd_edges.empty() ? class_floors(c, f0, tau) : class_floors(c, f0, opts.loop_odd_edges);
+  }
   const double slack = 1e-7 * weight_max;
   const std::vector<double> before_pass = F;
   PoleRepairResult pr = repair_poles(c, alpha, F, tau);

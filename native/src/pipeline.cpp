@@ -1,9 +1,87 @@
 #include "hqd/pipeline.h"
 
+#include "hqd/errors.h"
+#include "hqd/subdivision.h"
+
 #include <chrono>
 #include <cmath>
 
 namespace hqd {
+
+namespace {
+
+// Raises non-positive weights to `ratio` times the mean absolute weight; returns how many were
+// negative (zeros are raised too and counted in `clamped`).
+int clamp_weights(std::vector<double>& alpha, double ratio, int& clamped) {
+  double mean_abs = 0.0;
+  for (double a : alpha) mean_abs += std::abs(a);
+  mean_abs /= std::max<size_t>(1, alpha.size());
+  const double floor = ratio * mean_abs;
+  int negative = 0;
+  clamped = 0;
+  for (double& a : alpha)
+    if (!(a > 0.0)) {  // the energy is convex only with positive weights (ALGORITHM.md Sec. 1)
+      ++clamped;
+      negative += a < 0.0 ? 1 : 0;
+      a = floor;
+    }
+  return negative;
+}
+
+// Coarse meshes are used down to this size: below it the coarse foliation is too far from the
+// fine one to save a solve.
+constexpr int kMinCoarseVertices = 200;
+
+// FoliateOptions::coarse_to_fine.  F0 (F(0) on conn's edges) and `crossings` (per loop, its dual
+// curve's crossing counts) are restricted to the coarse mesh that `soup` is the 1-to-4 split of;
+// the diffusion runs there (on its input triangulation with clamped weights, itself started
+// from the next coarser mesh), and its foliation comes back prolonged onto conn's edges.  Empty
+// if there is no coarse mesh, or its run does not end converged and pole-free.  `levels` counts
+// the coarse meshes used.  (subdivision.h)
+std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn, const std::vector<double>& F0,
+                                 const std::vector<std::vector<double>>& crossings, const FoliateOptions& opts,
+                                 double wmax, double tau, int& levels) {
+  levels = 0;
+  const std::optional<SubdivisionLevel> level = unsubdivide(conn, soup);
+  if (!level || static_cast<int>(level->fine_vertex.size()) < kMinCoarseVertices) return {};
+  TriMesh coarse;
+  try {
+    coarse = build_mesh(level->coarse);
+  } catch (const TopologyError&) {
+    return {};
+  }
+  const Connectivity cc = build_connectivity(coarse);
+  const std::vector<double> F0c = restrict_foliation(conn, F0, *level, cc);
+  std::vector<std::vector<double>> crossings_c;
+  DiffusionOptions d = opts.diffusion;
+  d.fast.fallback = false;  // only a start: a failed one is dropped, not redone
+  d.loop_odd_edges.clear();
+  d.class_reference.clear();
+  for (const auto& x : crossings) {
+    crossings_c.push_back(restrict_foliation(conn, x, *level, cc));
+    std::vector<int> odd;
+    for (int e = 0; e < cc.n_edges; ++e)
+      if (std::llround(crossings_c.back()[e]) % 2 != 0) odd.push_back(e);
+    d.loop_odd_edges.push_back(std::move(odd));
+  }
+  std::vector<double> alpha = cotan_weights(coarse, cc);
+  int clamped = 0;
+  clamp_weights(alpha, opts.min_weight_ratio, clamped);
+  int sub = 0;
+  std::vector<double> start = coarse_start(level->coarse, cc, F0c, crossings_c, opts, wmax, tau, sub);
+  if (!start.empty()) d.class_reference = F0c;
+  const DiffusionResult r = diffuse(cc, alpha, start.empty() ? F0c : std::move(start), wmax, d);
+  if (!r.converged) return {};
+  const Classification kc = classify(cc, r.values, tau);
+  if (!kc.poles.empty() || kc.invalid_faces > 0) return {};
+  std::vector<double> F = prolong_foliation(cc, r.values, *level, conn);
+  const Classification k = classify(conn, F, tau);
+  if (k.invalid_faces > 0 || !k.poles.empty()) return {};
+  levels = sub + 1;
+  return F;
+}
+
+}  // namespace
 
 bool poles_can_be_cones(const FoliateResult& r) {
   const auto& s = r.intrinsic && !r.working.flips.empty() ? r.working_singularities : r.singularities;
@@ -46,6 +124,19 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
   FoliateResult r;
   r.conn = build_connectivity(mesh);
   InitialFoliation init = initial_foliation(r.conn, report.genus, loops);
+  double wmax = 0.0;
+  for (const auto& L : init.loops) wmax = std::max(wmax, L.weight);
+  r.tau = opts.diffusion.tight_tolerance * wmax;
+  std::vector<double> start;  // empty: the diffusion starts from F(0)
+  if (opts.coarse_to_fine && opts.diffusion.solver == DiffusionSolver::Fast &&
+      opts.diffusion.method == DiffusionMethod::ThreeStep) {
+    std::vector<std::vector<double>> crossings;
+    for (const auto& L : init.loops) {
+      crossings.emplace_back(r.conn.n_edges, 0.0);
+      for (int e : L.rungs) crossings.back()[e] = 1.0;
+    }
+    start = coarse_start(soup_of(mesh), r.conn, init.values, crossings, opts, wmax, r.tau, r.coarse_levels);
+  }
 
   const std::vector<double> input_alpha = cotan_weights(mesh, r.conn);
   for (double a : input_alpha) r.input_non_delaunay_edges += 2.0 * a < -opts.intrinsic.delaunay_tolerance ? 1 : 0;
@@ -56,6 +147,7 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
     // No flip: the input is already Delaunay; keep its own weights, so results are unchanged.
     r.alpha = r.working.flips.empty() ? input_alpha : r.working.alpha;
     init.values = carry_forward(r.working, std::move(init.values));
+    if (!start.empty()) start = carry_forward(r.working, std::move(start));
     work = &r.working.conn;
     if (r.working.refused_flips > 0)
       r.warnings.push_back(std::to_string(r.working.refused_flips) +
@@ -67,20 +159,11 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
   for (double a : r.alpha) mean_abs += std::abs(a);
   mean_abs /= std::max<size_t>(1, r.alpha.size());
   const double floor = opts.min_weight_ratio * mean_abs;
-  int negative = 0;
-  for (double& a : r.alpha)
-    if (!(a > 0.0)) {  // the energy is convex only with positive weights (ALGORITHM.md Sec. 1)
-      ++r.clamped_edges;
-      negative += a < 0.0 ? 1 : 0;
-      a = floor;
-    }
+  const int negative = clamp_weights(r.alpha, opts.min_weight_ratio, r.clamped_edges);
   if (negative > 0)
     r.warnings.push_back(std::to_string(negative) + " edges with negative cotangent weight were clamped to " +
                          std::to_string(floor) + (r.intrinsic ? "" : " (the mesh is not Delaunay)"));
 
-  double wmax = 0.0;
-  for (const auto& L : init.loops) wmax = std::max(wmax, L.weight);
-  r.tau = opts.diffusion.tight_tolerance * wmax;
   r.loops = init.loops;
   r.initial = init.values;
   // The class test's odd sets, one per loop: its rungs, carried to the working triangulation as
@@ -96,7 +179,8 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
   }
   DiffusionOptions dopts = opts.diffusion;
   dopts.loop_odd_edges = r.loop_odd_edges;
-  r.diffusion = diffuse(*work, r.alpha, std::move(init.values), wmax, dopts);
+  if (!start.empty()) dopts.class_reference = init.values;
+  r.diffusion = diffuse(*work, r.alpha, start.empty() ? std::move(init.values) : std::move(start), wmax, dopts);
   if (r.intrinsic) {
     r.working_values = r.diffusion.values;
     r.working_singularities = classify(r.working.conn, r.working_values, r.tau);

@@ -55,6 +55,7 @@ nlohmann::json foliate_report_json(const TriMesh& mesh, const MeshReport& report
                         {"fell_back_to_whitehead", d.fell_back},
                         {"pole_repairs", d.pole_repairs},
                         {"local_rounds", d.local_rounds},
+                        {"coarse_levels", r.coarse_levels},
                         {"triangulation", r.intrinsic ? "intrinsic-delaunay" : "input"},
                         {"input_non_delaunay_edges", r.input_non_delaunay_edges},
                         {"intrinsic_flips", r.working.flips.size()},

@@ -120,6 +120,10 @@ struct DiffusionOptions {
   /// pole repair's class test (pole_repair.h); foliate() fills it.  Empty: read off F(0), which is
   /// right only while no two loops' strips share a triangle.
   std::vector<std::vector<int>> loop_odd_edges;
+  /// Solver Fast: F(0) of the loops, when the diffusion starts from another foliation of its
+  /// class (a coarse-to-fine start, subdivision.h); the pole repair's class floors are its
+  /// measures.  Empty: F0 is F(0).
+  std::vector<double> class_reference;
   ProgressCallback progress;        ///< optional
 };
 

@@ -49,6 +49,12 @@ struct FoliateOptions {
   Triangulation triangulation = Triangulation::Auto;
   IntrinsicOptions intrinsic;
   double min_weight_ratio = 1e-3;  ///< floor for weights that are not positive
+  /// Solver Fast: where the mesh is a 1-to-4 split of a coarser one and the loops run along the
+  /// coarse edges, diffuse there first (recursively, on each coarse input triangulation with
+  /// clamped weights) and start from that foliation, prolonged (subdivision.h), instead of F(0).
+  /// Same class, same stopping rule; a start that fails (poles, unconverged, loops the coarse
+  /// mesh refuses) is dropped and F(0) used.  gen:2:35 split once: 1.1 s against 6.4 s.
+  bool coarse_to_fine = true;
 };
 
 struct FoliateResult {
@@ -68,6 +74,7 @@ struct FoliateResult {
   DiffusionResult diffusion;         ///< values carried back onto the input's edges; energy on `working`
   Classification singularities;      ///< of the final foliation on the input mesh
   double tau = 0.0;                  ///< absolute tight/zero tolerance used
+  int coarse_levels = 0;             ///< coarse meshes solved for the start (coarse_to_fine)
   double seconds_total = 0.0;
   std::vector<std::string> warnings;
 };
