@@ -535,10 +535,10 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   // vertices, which carries the values across the visited region at once instead of by
   // repeated moves.  It ends when a sweep finds no unvisited, unmarked vertex to move.
   DiffusionResult r;
-  std::vector<char> visited(c.n_vertices, 0);
+  std::vector<char> visited(c.n_vertices, opts.pole_free_start ? 1 : 0);
   const auto t1 = Clock::now();
   const long long sweep_budget = opts.fast.sweep_moves > 0 ? opts.fast.sweep_moves : c.n_vertices;
-  for (int sweep = 0; sweep < opts.fast.max_sweeps; ++sweep) {
+  for (int sweep = 0; sweep < (opts.pole_free_start ? 0 : opts.fast.max_sweeps); ++sweep) {
     wo.max_moves = std::max<long long>(1, std::min(sweep_budget, cap - moves));
     DiffusionResult w = detail::whitehead_stages(c, alpha, std::move(F0), weight_max, wo, 1, 1, &visited);
     F0 = std::move(w.values);
@@ -567,7 +567,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   r.stages[0].moves = moves;
   r.stages[0].seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   r.stages[0].energy = dirichlet_energy(alpha, F0);
-  {
+  if (!opts.pole_free_start) {
     wo.max_moves = std::max<long long>(1, cap - moves);
     DiffusionResult w = detail::whitehead_stages(c, alpha, std::move(F0), weight_max, wo, 2, 2, &visited);
     F0 = std::move(w.values);

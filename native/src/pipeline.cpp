@@ -32,6 +32,13 @@ int clamp_weights(std::vector<double>& alpha, double ratio, int& clamped) {
 // fine one to save a solve.
 constexpr int kMinCoarseVertices = 200;
 
+// A run from a coarse start stops at this fraction of the requested step tolerance.  The start's
+// zeros sit an edge or so from their places, and the moves that put them there can be smaller
+// than the requested step: at 1e-7 on gen:2:17 split once, the run from the start stopped 5e-10
+// above the minimum energy with a zero left where the map's qc_mean is 1.26 (1.09 from F(0));
+// at 1e-9 it costs one or two solves more.
+constexpr double kStartTolerance = 1e-2;
+
 // FoliateOptions::coarse_to_fine.  F0 (F(0) on conn's edges) and `crossings` (per loop, its dual
 // curve's crossing counts) are restricted to the coarse mesh that `soup` is the 1-to-4 split of;
 // the diffusion runs there (on its input triangulation with clamped weights, itself started
@@ -69,7 +76,11 @@ std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn,
   clamp_weights(alpha, opts.min_weight_ratio, clamped);
   int sub = 0;
   std::vector<double> start = coarse_start(level->coarse, cc, F0c, crossings_c, opts, wmax, tau, sub);
-  if (!start.empty()) d.class_reference = F0c;
+  if (!start.empty()) {  // coarse_start returns only pole-free starts
+    d.class_reference = F0c;
+    d.pole_free_start = true;
+    d.tolerance *= kStartTolerance;
+  }
   const DiffusionResult r = diffuse(cc, alpha, start.empty() ? F0c : std::move(start), wmax, d);
   if (!r.converged) return {};
   const Classification kc = classify(cc, r.values, tau);
@@ -179,7 +190,12 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
   }
   DiffusionOptions dopts = opts.diffusion;
   dopts.loop_odd_edges = r.loop_odd_edges;
-  if (!start.empty()) dopts.class_reference = init.values;
+  if (!start.empty()) {
+    dopts.class_reference = init.values;
+    // coarse_start checked it on the input; flips can show a pole where there was none.
+    dopts.pole_free_start = classify(*work, start, r.tau).poles.empty();
+    dopts.tolerance *= kStartTolerance;
+  }
   r.diffusion = diffuse(*work, r.alpha, start.empty() ? std::move(init.values) : std::move(start), wmax, dopts);
   if (r.intrinsic) {
     r.working_values = r.diffusion.values;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <map>
 
 namespace hqd {
 
@@ -42,11 +41,6 @@ std::vector<char> grow_labels(const Connectivity& c, int seed) {
   return label;
 }
 
-std::array<int, 3> sorted3(int a, int b, int c) {
-  std::array<int, 3> t{a, b, c};
-  std::sort(t.begin(), t.end());
-  return t;
-}
 
 }  // namespace
 
@@ -91,8 +85,8 @@ std::optional<SubdivisionLevel> unsubdivide(const Connectivity& fine, const Mesh
     }
     if (!ok || static_cast<int>(L.coarse.triangles.size()) * 4 != fine.n_faces) continue;
     const MeshReport report = check_soup(L.coarse);
-    const MeshReport fine_report = check_soup(fine_soup);
-    if (!report.closed_manifold() || report.genus != fine_report.genus) continue;
+    const int fine_chi = fine.n_vertices - fine.n_edges + fine.n_faces;  // fine is closed and connected
+    if (!report.closed_manifold() || 2 * report.genus != 2 - fine_chi) continue;
     // Accept only if splitting the coarse mesh gives back every fine face.
     const Connectivity cc = build_connectivity(build_mesh(L.coarse));
     L.midpoint.assign(cc.n_edges, -1);
@@ -105,16 +99,23 @@ std::optional<SubdivisionLevel> unsubdivide(const Connectivity& fine, const Mesh
       ok = L.midpoint[e] >= 0;
     }
     if (!ok || L.fine_vertex.size() + L.midpoint.size() != static_cast<size_t>(fine.n_vertices)) continue;
-    std::map<std::array<int, 3>, int> fine_faces;
-    for (const auto& fv : fine.face_vertices) ++fine_faces[sorted3(fv[0], fv[1], fv[2])];
+    // Every corner face and centre face of the split must be a fine face (4 per coarse face,
+    // as many as the fine mesh has).
+    auto has_face = [&](int a, int b, int c) {
+      const int e = fine.edge_between(a, b);
+      if (e < 0) return false;
+      for (int f : fine.edge_faces[e]) {
+        const auto& fv = fine.face_vertices[f];
+        if (fv[0] == c || fv[1] == c || fv[2] == c) return true;
+      }
+      return false;
+    };
     for (int f = 0; f < cc.n_faces && ok; ++f) {
       const auto& cv = cc.face_vertices[f];
       const auto& ce = cc.face_edges[f];  // ce[i] opposite corner i
-      for (int i = 0; i < 3 && ok; ++i) {
-        const int p = L.fine_vertex[cv[i]], m1 = L.midpoint[ce[(i + 1) % 3]], m2 = L.midpoint[ce[(i + 2) % 3]];
-        ok = fine_faces.count(sorted3(p, m1, m2)) == 1;
-      }
-      ok = ok && fine_faces.count(sorted3(L.midpoint[ce[0]], L.midpoint[ce[1]], L.midpoint[ce[2]])) == 1;
+      for (int i = 0; i < 3 && ok; ++i)
+        ok = has_face(L.fine_vertex[cv[i]], L.midpoint[ce[(i + 1) % 3]], L.midpoint[ce[(i + 2) % 3]]);
+      ok = ok && has_face(L.midpoint[ce[0]], L.midpoint[ce[1]], L.midpoint[ce[2]]);
     }
     if (ok) return L;
   }

@@ -124,6 +124,10 @@ struct DiffusionOptions {
   /// class (a coarse-to-fine start, subdivision.h); the pole repair's class floors are its
   /// measures.  Empty: F0 is F(0).
   std::vector<double> class_reference;
+  /// Solver Fast: F0 is already a pole-free foliation of the class (a coarse-to-fine start):
+  /// stages 1 and 2, which exist to lead F(0)'s poles away without leaving stuck ones, are
+  /// skipped and stage 3 starts at once (gen:2:17 split twice: 0.4 s less at 31k vertices).
+  bool pole_free_start = false;
   ProgressCallback progress;        ///< optional
 };
 
