@@ -50,6 +50,8 @@
 //      the loops' class floors, and step 3 runs again; at most `fast.pole_repair_passes` times,
 //      and once the rounds are used up (step 3 is then the plain Whitehead finish alone) only
 //      while each pass ends with fewer poles than the one before.
+// With `DiffusionOptions::pole_free_start` (F0 is a pole-free foliation of the class, e.g. a
+// coarse-to-fine start, subdivision.h) steps 1 and 2 are skipped.
 // Every step lowers the energy and keeps F valid; zeros move only by Whitehead moves and by the
 // disks of step 4.
 // docs/benchmarks.md measures it against the Whitehead solver.

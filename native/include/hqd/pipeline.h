@@ -17,6 +17,14 @@
 // that count (the warnings, the report) are the working triangulation's, and parameterize()
 // computes the natural coordinates there and writes them back onto the input (uv_transfer.h).
 // On a Delaunay input no flip is made and the result is bit-identical to Clamp.
+// Coarse to fine (`coarse_to_fine`, Fast only): where the input is a 1-to-4 midpoint split of a
+// coarser mesh (subdivision.h), F(0) is restricted to it, diffused there (recursively, down to
+// 200 vertices, on each coarse input triangulation with clamped weights), prolonged back onto
+// the input's edges and carried to the working triangulation; the run starts there instead of
+// from F(0), skips stages 1 and 2 if the start is pole-free there, and stops at 1/100 of the
+// step tolerance.  The pole repair's class floors stay those of F(0).  Same class and stopping
+// rule, so the same foliation (tests/cpp/test_subdivision.cpp); 5 to 7 times faster at 30k
+// vertices, 24 times at 300k (docs/benchmarks.md, "Coarse to fine").  `coarse_levels` reports it.
 // `Triangulation::Auto` (the default) is IntrinsicDelaunay; when its diffusion leaves poles it
 // is redone as Clamp, and the clamped run is returned if it has no pole, or if only its poles
 // can be cone points of the map (poles_can_be_cones; parameterize.h), else the intrinsic one,
@@ -49,11 +57,11 @@ struct FoliateOptions {
   Triangulation triangulation = Triangulation::Auto;
   IntrinsicOptions intrinsic;
   double min_weight_ratio = 1e-3;  ///< floor for weights that are not positive
-  /// Solver Fast: where the mesh is a 1-to-4 split of a coarser one and the loops run along the
-  /// coarse edges, diffuse there first (recursively, on each coarse input triangulation with
-  /// clamped weights) and start from that foliation, prolonged (subdivision.h), instead of F(0).
-  /// Same class, same stopping rule; a start that fails (poles, unconverged, loops the coarse
-  /// mesh refuses) is dropped and F(0) used.  gen:2:35 split once: 1.1 s against 6.4 s.
+  /// Solver Fast: where the mesh is a 1-to-4 split of a coarser one, restrict F(0) to it,
+  /// diffuse there first (recursively, on each coarse input triangulation with clamped weights)
+  /// and start from that foliation, prolonged (subdivision.h), instead of F(0) (see above).
+  /// Same class; a start that fails (poles, unconverged) is dropped and F(0) used.  gen:2:17 split twice (31k vertices): 0.85-1.03 s
+  /// against 6.9 s (docs/benchmarks.md).
   bool coarse_to_fine = true;
 };
 

@@ -5,7 +5,7 @@
 // triangulation inside it: every coarse edge is a path of two fine edges.  A foliation on the
 // coarse mesh then has exact values on the fine one (prolong_foliation), in the same class, and
 // near the fine harmonic foliation: on gen:2:35 split once (32,106 vertices), Fast from that
-// start takes 2 solves and no stage-3 round, where it takes 102 solves and 21 rounds from F(0)
+// start takes 4 solves and 3 rounds, where it takes 102 solves and 21 rounds from F(0)
 // (docs/benchmarks.md, "Coarse to fine").  pipeline.h uses it for the Fast solver.
 //
 // Detection (unsubdivide).  In a 1-to-4 split mesh the coarse ("even") vertices are pairwise
