@@ -28,7 +28,7 @@ else()
 endif()
 set_tests_properties(blender_ui PROPERTIES LABELS blender TIMEOUT 600 SKIP_RETURN_CODE 77)
 
-foreach(name genus2 polygons errors undo worker headless package shared_mesh)
+foreach(name genus2 polygons errors undo worker headless package shared_mesh subdivided)
   add_test(NAME blender_${name}
            COMMAND ${BLENDER} -b --factory-startup --python-exit-code 1
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py -- ${CMAKE_BINARY_DIR})
