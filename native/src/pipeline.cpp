@@ -39,6 +39,12 @@ constexpr int kMinCoarseVertices = 200;
 // at 1e-9 it costs one or two solves more.
 constexpr double kStartTolerance = 1e-2;
 
+// A run from a coarse start meets the requested stopping rule: converged at the tighter
+// tolerance, or stopped (not by the move cap) with no step above the requested one.
+bool meets_requested_rule(const DiffusionResult& r, double tolerance) {
+  return r.converged || (!r.hit_move_cap && r.max_gradient <= tolerance);
+}
+
 // FoliateOptions::coarse_to_fine.  F0 (F(0) on conn's edges) and `crossings` (per loop, its dual
 // curve's crossing counts) are restricted to the coarse mesh that `soup` is the 1-to-4 split of;
 // the diffusion runs there (on its input triangulation with clamped weights, itself started
@@ -82,7 +88,7 @@ std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn,
     d.tolerance *= kStartTolerance;
   }
   const DiffusionResult r = diffuse(cc, alpha, start.empty() ? F0c : std::move(start), wmax, d);
-  if (!r.converged) return {};
+  if (!meets_requested_rule(r, opts.diffusion.tolerance)) return {};
   const Classification kc = classify(cc, r.values, tau);
   if (!kc.poles.empty() || kc.invalid_faces > 0) return {};
   std::vector<double> F = prolong_foliation(cc, r.values, *level, conn);
@@ -190,13 +196,25 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
   }
   DiffusionOptions dopts = opts.diffusion;
   dopts.loop_odd_edges = r.loop_odd_edges;
-  if (!start.empty()) {
-    dopts.class_reference = init.values;
+  bool from_start = !start.empty();
+  if (from_start) {
+    DiffusionOptions s = dopts;
+    s.class_reference = init.values;
     // coarse_start checked it on the input; flips can show a pole where there was none.
-    dopts.pole_free_start = classify(*work, start, r.tau).poles.empty();
-    dopts.tolerance *= kStartTolerance;
+    s.pole_free_start = classify(*work, start, r.tau).poles.empty();
+    s.tolerance *= kStartTolerance;
+    s.fast.fallback = false;  // a failed run from the start is redone from F(0) below, as before
+    r.diffusion = diffuse(*work, r.alpha, std::move(start), wmax, s);
+    if (meets_requested_rule(r.diffusion, opts.diffusion.tolerance) &&
+        classify(*work, r.diffusion.values, r.tau).poles.empty()) {
+      r.diffusion.converged = true;
+    } else {
+      from_start = false;
+      r.coarse_levels = 0;
+      r.warnings.push_back("the run from the coarse mesh's foliation did not finish pole-free; it was redone from F(0)");
+    }
   }
-  r.diffusion = diffuse(*work, r.alpha, start.empty() ? std::move(init.values) : std::move(start), wmax, dopts);
+  if (!from_start) r.diffusion = diffuse(*work, r.alpha, std::move(init.values), wmax, dopts);
   if (r.intrinsic) {
     r.working_values = r.diffusion.values;
     r.working_singularities = classify(r.working.conn, r.working_values, r.tau);
