@@ -21,11 +21,11 @@ OPTION_NAMES = ("loop_source", "auto_mode", "uv_name", "overwrite", "mark_seams"
 
 # Share of the progress bar per diffusion stage (the library reports a fraction per stage;
 # the natural coordinates that follow report none).
-_STAGE_SPAN = {"loops": (0.0, 0.05), "stage1": (0.05, 0.15), "stage2": (0.15, 0.2),
+_STAGE_SPAN = {"loops": (0.0, 0.05), "coarse": (0.05, 0.15), "stage1": (0.05, 0.15), "stage2": (0.15, 0.2),
                "stage3": (0.2, 0.9), "natural coordinates": (0.9, 1.0)}
 
 # What the header says for each stage the library reports.
-_STAGE_NAMES = {"loops": "finding loops", "stage1": "diffusion, step 1 of 3",
+_STAGE_NAMES = {"loops": "finding loops", "coarse": "diffusion on the coarser mesh", "stage1": "diffusion, step 1 of 3",
                 "stage2": "diffusion, step 2 of 3", "stage3": "diffusion, step 3 of 3",
                 "natural coordinates": "natural coordinates", "starting": "starting"}
 

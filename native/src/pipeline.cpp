@@ -45,43 +45,53 @@ bool meets_requested_rule(const DiffusionResult& r, double tolerance) {
   return r.converged || (!r.hit_move_cap && r.max_gradient <= tolerance);
 }
 
-// FoliateOptions::coarse_to_fine.  F0 (F(0) on conn's edges) and `crossings` (per loop, its dual
-// curve's crossing counts) are restricted to the coarse mesh that `soup` is the 1-to-4 split of;
-// the diffusion runs there (on its input triangulation with clamped weights, itself started
-// from the next coarser mesh), and its foliation comes back prolonged onto conn's edges.  Empty
-// if there is no coarse mesh, or its run does not end converged and pole-free.  `levels` counts
-// the coarse meshes used.  (subdivision.h)
-std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn, const std::vector<double>& F0,
-                                 const std::vector<std::vector<double>>& crossings, const FoliateOptions& opts,
-                                 double wmax, double tau, int& levels) {
+// FoliateOptions::coarse_to_fine.  `curves` (per loop, the cyclic sequence of conn's edges its
+// dual curve crosses) are restricted to the coarse mesh that `soup` is the 1-to-4 split of
+// (restrict_curve); F(0) there is the weights times their crossing counts.  The diffusion runs
+// there (on its input triangulation with clamped weights, itself started from the next coarser
+// mesh), and its foliation comes back prolonged onto conn's edges.  Empty if there is no coarse
+// mesh, or its run does not meet the requested stopping rule pole-free.  `levels` counts the
+// coarse meshes used.  (subdivision.h)
+std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn, const std::vector<std::vector<int>>& curves,
+                                 const std::vector<double>& weights, const FoliateOptions& opts, double wmax, double tau,
+                                 int& levels) {
   levels = 0;
   const std::optional<SubdivisionLevel> level = unsubdivide(conn, soup);
   if (!level || static_cast<int>(level->fine_vertex.size()) < kMinCoarseVertices) return {};
-  TriMesh coarse;
-  try {
-    coarse = build_mesh(level->coarse);
-  } catch (const TopologyError&) {
-    return {};
-  }
+  const TriMesh coarse = build_mesh(level->coarse);  // unsubdivide built it once already
   const Connectivity cc = build_connectivity(coarse);
-  const std::vector<double> F0c = restrict_foliation(conn, F0, *level, cc);
-  std::vector<std::vector<double>> crossings_c;
   DiffusionOptions d = opts.diffusion;
   d.fast.fallback = false;  // only a start: a failed one is dropped, not redone
   d.loop_odd_edges.clear();
   d.class_reference.clear();
-  for (const auto& x : crossings) {
-    crossings_c.push_back(restrict_foliation(conn, x, *level, cc));
+  d.pole_free_start = false;
+  if (opts.diffusion.progress) {  // the coarse runs report as one stage of their own
+    const ProgressCallback outer = opts.diffusion.progress;
+    d.progress = [outer](const Progress& p) {
+      Progress q = p;
+      q.stage = "coarse";
+      q.fraction = p.stage == "stage1" ? 0.3 * p.fraction : p.stage == "stage2" ? 0.3 + 0.1 * p.fraction : 0.4 + 0.6 * p.fraction;
+      return outer(q);
+    };
+  }
+  std::vector<std::vector<int>> curves_c;
+  std::vector<double> F0c(cc.n_edges, 0.0);
+  for (size_t i = 0; i < curves.size(); ++i) {
+    curves_c.push_back(restrict_curve(conn, curves[i], *level, cc));
+    std::vector<int> count(cc.n_edges, 0);
+    for (int e : curves_c.back()) ++count[e];
     std::vector<int> odd;
-    for (int e = 0; e < cc.n_edges; ++e)
-      if (std::llround(crossings_c.back()[e]) % 2 != 0) odd.push_back(e);
+    for (int e = 0; e < cc.n_edges; ++e) {
+      F0c[e] += weights[i] * count[e];
+      if (count[e] % 2 != 0) odd.push_back(e);
+    }
     d.loop_odd_edges.push_back(std::move(odd));
   }
   std::vector<double> alpha = cotan_weights(coarse, cc);
   int clamped = 0;
   clamp_weights(alpha, opts.min_weight_ratio, clamped);
   int sub = 0;
-  std::vector<double> start = coarse_start(level->coarse, cc, F0c, crossings_c, opts, wmax, tau, sub);
+  std::vector<double> start = coarse_start(level->coarse, cc, curves_c, weights, opts, wmax, tau, sub);
   if (!start.empty()) {  // coarse_start returns only pole-free starts
     d.class_reference = F0c;
     d.pole_free_start = true;
@@ -97,6 +107,17 @@ std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn,
   levels = sub + 1;
   return F;
 }
+
+// The coarse start of one foliate() call, computed once: Triangulation::Auto runs twice on the
+// same input, and the start (on the input's edges) does not depend on the triangulation.
+struct CoarseStart {
+  bool computed = false;
+  std::vector<double> values;  // empty: none
+  int levels = 0;
+};
+
+FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
+                         const FoliateOptions& opts, CoarseStart& cache);
 
 }  // namespace
 
@@ -115,15 +136,16 @@ bool auto_keeps_clamped(const FoliateResult& intrinsic, const FoliateResult& cla
 
 FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
                       const FoliateOptions& opts) {
+  CoarseStart cache;
   if (opts.triangulation == Triangulation::Auto) {
     const auto t0 = std::chrono::steady_clock::now();
     FoliateOptions o = opts;
     o.triangulation = Triangulation::IntrinsicDelaunay;
-    FoliateResult r = foliate(mesh, report, loops, o);
+    FoliateResult r = foliate_on(mesh, report, loops, o, cache);
     const size_t poles = r.working_singularities.poles.size();
     if (!r.intrinsic || r.working.flips.empty() || poles == 0) return r;
     o.triangulation = Triangulation::Clamp;
-    FoliateResult c = foliate(mesh, report, loops, o);
+    FoliateResult c = foliate_on(mesh, report, loops, o, cache);
     const size_t clamped_poles = c.singularities.poles.size();
     // auto_keeps_clamped (seahorse_50k from its handles: 27 intrinsic poles against 44
     // clamped; wheel_28k: 3 against 2, both mappable, the intrinsic map qc p95 1.64 and 85
@@ -137,6 +159,13 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
     kept.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return std::move(kept);
   }
+  return foliate_on(mesh, report, loops, opts, cache);
+}
+
+namespace {
+
+FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
+                         const FoliateOptions& opts, CoarseStart& cache) {
   const auto t0 = std::chrono::steady_clock::now();
   FoliateResult r;
   r.conn = build_connectivity(mesh);
@@ -144,16 +173,16 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
   double wmax = 0.0;
   for (const auto& L : init.loops) wmax = std::max(wmax, L.weight);
   r.tau = opts.diffusion.tight_tolerance * wmax;
-  std::vector<double> start;  // empty: the diffusion starts from F(0)
-  if (opts.coarse_to_fine && opts.diffusion.solver == DiffusionSolver::Fast &&
+  if (!cache.computed && opts.coarse_to_fine && opts.diffusion.solver == DiffusionSolver::Fast &&
       opts.diffusion.method == DiffusionMethod::ThreeStep) {
-    std::vector<std::vector<double>> crossings;
-    for (const auto& L : init.loops) {
-      crossings.emplace_back(r.conn.n_edges, 0.0);
-      for (int e : L.rungs) crossings.back()[e] = 1.0;
-    }
-    start = coarse_start(soup_of(mesh), r.conn, init.values, crossings, opts, wmax, r.tau, r.coarse_levels);
+    std::vector<std::vector<int>> curves;
+    std::vector<double> weights;
+    for (const auto& L : init.loops) curves.push_back(L.rungs), weights.push_back(L.weight);
+    cache.values = coarse_start(soup_of(mesh), r.conn, curves, weights, opts, wmax, r.tau, cache.levels);
   }
+  cache.computed = true;
+  std::vector<double> start = cache.values;  // empty: the diffusion starts from F(0)
+  r.coarse_levels = start.empty() ? 0 : cache.levels;
 
   const std::vector<double> input_alpha = cotan_weights(mesh, r.conn);
   for (double a : input_alpha) r.input_non_delaunay_edges += 2.0 * a < -opts.intrinsic.delaunay_tolerance ? 1 : 0;
@@ -239,6 +268,8 @@ FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::
   r.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
+
+}  // namespace
 
 std::array<double, 3> singularity_position(const TriMesh& mesh, const Connectivity& c, const Singularity& s) {
   OpenMesh::Vec3d p(0, 0, 0);

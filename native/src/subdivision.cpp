@@ -48,7 +48,8 @@ std::optional<SubdivisionLevel> unsubdivide(const Connectivity& fine, const Mesh
   if (fine.n_faces % 4 != 0 || fine.n_vertices < 7) return std::nullopt;
   // A seed: vertex 0 is even, or one of its neighbours is (0 is then a midpoint).
   std::vector<int> seeds{0};
-  for (int k = fine.star_begin[0]; k < fine.star_begin[1]; ++k) seeds.push_back(fine.star_nbr[k]);
+  if (fine.valence(0) == 6)  // else 0 cannot be a midpoint
+    for (int k = fine.star_begin[0]; k < fine.star_begin[1]; ++k) seeds.push_back(fine.star_nbr[k]);
   for (int seed : seeds) {
     const std::vector<char> label = grow_labels(fine, seed);
     if (label.empty()) continue;
@@ -122,32 +123,29 @@ std::optional<SubdivisionLevel> unsubdivide(const Connectivity& fine, const Mesh
   return std::nullopt;
 }
 
-std::vector<double> restrict_foliation(const Connectivity& fine, const std::vector<double>& F,
-                                       const SubdivisionLevel& level, const Connectivity& coarse) {
-  std::vector<double> Fc(coarse.n_edges, 0.0);
-  for (int e = 0; e < coarse.n_edges; ++e) {
-    const int m = level.midpoint[e];
-    for (int end : coarse.edge_vertices[e]) Fc[e] += F[fine.edge_between(level.fine_vertex[end], m)];
-  }
-  // Remove bigons until every face is valid; each step lowers one value, so this ends.
-  std::vector<int> work(coarse.n_faces);
-  std::vector<char> queued(coarse.n_faces, 1);
-  for (int f = 0; f < coarse.n_faces; ++f) work[f] = f;
-  while (!work.empty()) {
-    const int f = work.back();
-    work.pop_back();
-    queued[f] = 0;
-    const auto& fe = coarse.face_edges[f];
-    for (int i = 0; i < 3; ++i) {
-      const double others = Fc[fe[(i + 1) % 3]] + Fc[fe[(i + 2) % 3]];
-      if (Fc[fe[i]] > others) {
-        Fc[fe[i]] = others;
-        for (int g : coarse.edge_faces[fe[i]])
-          if (!queued[g]) queued[g] = 1, work.push_back(g);
-      }
+std::vector<int> restrict_curve(const Connectivity& fine, const std::vector<int>& crossings,
+                                const SubdivisionLevel& level, const Connectivity& coarse) {
+  std::vector<int> coarse_of(fine.n_vertices, -1), edge_of(fine.n_vertices, -1);
+  for (size_t v = 0; v < level.fine_vertex.size(); ++v) coarse_of[level.fine_vertex[v]] = static_cast<int>(v);
+  for (size_t e = 0; e < level.midpoint.size(); ++e) edge_of[level.midpoint[e]] = static_cast<int>(e);
+  // The coarse edge a fine edge is half of, or -1 (an edge inside a coarse face).
+  auto coarse_edge = [&](int e) {
+    for (int k = 0; k < 2; ++k) {
+      const int p = coarse_of[fine.edge_vertices[e][k]], m = edge_of[fine.edge_vertices[e][1 - k]];
+      if (p >= 0 && m >= 0 && (coarse.edge_vertices[m][0] == p || coarse.edge_vertices[m][1] == p)) return m;
     }
+    return -1;
+  };
+  std::vector<int> word;  // freely reduced as it is built
+  for (int e : crossings) {
+    const int E = coarse_edge(e);
+    if (E < 0) continue;
+    if (!word.empty() && word.back() == E) word.pop_back();
+    else word.push_back(E);
   }
-  return Fc;
+  size_t b = 0, n = word.size();  // then cyclically: the two ends cancel too
+  while (n - b >= 2 && word[b] == word[n - 1]) ++b, --n;
+  return std::vector<int>(word.begin() + static_cast<long>(b), word.begin() + static_cast<long>(n));
 }
 
 std::vector<double> prolong_foliation(const Connectivity& coarse, const std::vector<double>& F,

@@ -53,6 +53,8 @@ TEST_P(Configurations, ThreeStepIsPoleFreeAndGtpStaysValid) {
     for (const auto& z : k.zeros) zero_index += z.index;
     EXPECT_TRUE(k.poles.empty()) << k.poles.size() << " poles, " << loops.size() << " loops";
     EXPECT_EQ(k.invalid_faces, 0);
+    // From F(0) these configurations also carry back onto the input pole-free.
+    if (r.coarse_levels == 0) EXPECT_TRUE(r.singularities.poles.empty()) << "carried back: " << r.singularities.poles.size();
     EXPECT_EQ(zero_index, 4 - 4 * g);
     EXPECT_EQ(r.singularities.index_sum, 4 - 4 * g);
     EXPECT_EQ(r.singularities.invalid_faces, 0);

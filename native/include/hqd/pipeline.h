@@ -18,13 +18,16 @@
 // computes the natural coordinates there and writes them back onto the input (uv_transfer.h).
 // On a Delaunay input no flip is made and the result is bit-identical to Clamp.
 // Coarse to fine (`coarse_to_fine`, Fast only): where the input is a 1-to-4 midpoint split of a
-// coarser mesh (subdivision.h), F(0) is restricted to it, diffused there (recursively, down to
+// coarser mesh (subdivision.h), the loops' dual curves are restricted to it (restrict_curve),
+// their F(0) diffused there (recursively, down to
 // 200 vertices, on each coarse input triangulation with clamped weights), prolonged back onto
 // the input's edges and carried to the working triangulation; the run starts there instead of
 // from F(0), skips stages 1 and 2 if the start is pole-free there, and stops at 1/100 of the
-// step tolerance.  The pole repair's class floors stay those of F(0).  Same class and stopping
-// rule, so the same foliation (tests/cpp/test_subdivision.cpp); 5 to 7 times faster at 30k
-// vertices, 24 times at 300k (docs/benchmarks.md, "Coarse to fine").  `coarse_levels` reports it.
+// step tolerance; a run that then misses the requested rule or keeps a pole is redone from F(0).
+// The pole repair's class floors stay those of F(0).  The same class, so the same foliation
+// (tests/cpp/test_subdivision.cpp); 3 to 8 times faster at 30k vertices, 21 times at 125k
+// (docs/benchmarks.md, "Coarse to fine").  The start is computed once per call (Auto's
+// clamped redo reuses it).  `coarse_levels` reports it.
 // `Triangulation::Auto` (the default) is IntrinsicDelaunay; when its diffusion leaves poles it
 // is redone as Clamp, and the clamped run is returned if it has no pole, or if only its poles
 // can be cone points of the map (poles_can_be_cones; parameterize.h), else the intrinsic one,
@@ -57,7 +60,7 @@ struct FoliateOptions {
   Triangulation triangulation = Triangulation::Auto;
   IntrinsicOptions intrinsic;
   double min_weight_ratio = 1e-3;  ///< floor for weights that are not positive
-  /// Solver Fast: where the mesh is a 1-to-4 split of a coarser one, restrict F(0) to it,
+  /// Solver Fast: where the mesh is a 1-to-4 split of a coarser one, restrict the loops to it,
   /// diffuse there first (recursively, on each coarse input triangulation with clamped weights)
   /// and start from that foliation, prolonged (subdivision.h), instead of F(0) (see above).
   /// Same class; a start that fails (poles, unconverged) is dropped and F(0) used.  gen:2:17 split twice (31k vertices): 0.85-1.03 s

@@ -28,7 +28,8 @@
 // arcs in each triangle, disjoint, each crossing a straight edge at most once), so every fine
 // face is valid and the class (the measure of every closed curve) is the coarse one.  In a
 // closed triangle it is |u_a - u_b| for the linear interpolation of the coarse natural
-// coordinate.  A coarse zero face gives a zero at the centre sub-face; coarse vertex zeros stay.
+// coordinate.  Every coarse vertex keeps its index; a coarse zero face gives a zero at the centre
+// sub-face.
 #pragma once
 
 #include "hqd/loops.h"
@@ -53,15 +54,19 @@ struct SubdivisionLevel {
 /// coarse mesh would not be a closed manifold of the same genus).  Deterministic.
 std::optional<SubdivisionLevel> unsubdivide(const Connectivity& fine, const MeshSoup& fine_soup);
 
-/// The coarse edge values of the measured foliation (or weighted curves) that the fine values F
-/// describe: each coarse edge is crossed as often as its two halves, and a triangle whose side
-/// then exceeds the sum of the other two holds arcs that enter and leave by that side (bigons);
-/// pushing them across it sets the side to that sum, and this is repeated until every coarse
-/// face is valid.  The result is the normal coordinates of the same class (for F(0) of loops:
-/// the loops pushed off to their strips, in minimal position), so loops need not run along
-/// coarse edges.  \pre F valid on every face of `fine`.
-std::vector<double> restrict_foliation(const Connectivity& fine, const std::vector<double>& F,
-                                       const SubdivisionLevel& level, const Connectivity& coarse);
+/// A curve given as the cyclic sequence of the fine edges it crosses (a loop's dual curve:
+/// PreparedLoop::rungs, in order), as the cyclic sequence of coarse edges it crosses once made
+/// normal: a crossing of either half of a coarse edge is a crossing of that edge, crossings of
+/// the fine edges inside a coarse face are dropped, and two consecutive crossings of one edge
+/// (the curve leaves a coarse face by the side it came in, around that side's midpoint) cancel:
+/// the arc and the side bound a disk with no vertex, across which the curve is pushed.  Repeated
+/// cyclically until none is left, this is the curve's normal form on the coarse mesh, in its
+/// isotopy class; its crossing counts are its normal coordinates, and for disjoint loops they
+/// add up.  (Reading the counts off edge values instead is not enough: a coarse face can hold an
+/// arc that comes back to its side and still satisfy the triangle inequalities, and would be
+/// read as other arcs, of another class.)
+std::vector<int> restrict_curve(const Connectivity& fine, const std::vector<int>& crossings,
+                                const SubdivisionLevel& level, const Connectivity& coarse);
 
 /// The fine edge values of the coarse foliation F (see above).
 /// \pre F valid on every face of `coarse`; `fine` is the 1-to-4 split described by `level`.
