@@ -45,16 +45,13 @@ TEST_P(Configurations, ThreeStepIsPoleFreeAndGtpStaysValid) {
     FoliateOptions o;
     o.diffusion.tolerance = kTol;
     const auto r = foliate(mesh, loaded->report, loops, o);
-    // The zeros and poles of the triangulation the diffusion ran on (pipeline.h: carried back
-    // onto a non-Delaunay input, a zero can show as a pole beside simple zeros; genus3_7k's
-    // first configuration does, since its start comes from the coarse meshes, subdivision.h).
+    // Pole-free on the triangulation the diffusion ran on and carried back onto the input.
     const Classification& k = r.intrinsic ? r.working_singularities : r.singularities;
     int zero_index = 0;
     for (const auto& z : k.zeros) zero_index += z.index;
     EXPECT_TRUE(k.poles.empty()) << k.poles.size() << " poles, " << loops.size() << " loops";
     EXPECT_EQ(k.invalid_faces, 0);
-    // From F(0) these configurations also carry back onto the input pole-free.
-    if (r.coarse_levels == 0) EXPECT_TRUE(r.singularities.poles.empty()) << "carried back: " << r.singularities.poles.size();
+    EXPECT_TRUE(r.singularities.poles.empty()) << "carried back: " << r.singularities.poles.size();
     EXPECT_EQ(zero_index, 4 - 4 * g);
     EXPECT_EQ(r.singularities.index_sum, 4 - 4 * g);
     EXPECT_EQ(r.singularities.invalid_faces, 0);
