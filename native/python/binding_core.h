@@ -29,7 +29,7 @@ std::vector<Loop> loops_from(const std::vector<std::vector<long long>>* loops, c
 /// The keyword arguments of hqd.parameterize.
 struct ParameterizeArgs {
   std::string auto_mode = "handles", v_method = "lsq", diffusion = "three-step", triangulation = "auto",
-              solver = "fast", poles = "cones";
+              solver = "fast", poles = "cones", coarse_to_fine = "auto";
   double tolerance = 1e-7;
   long long max_moves = 0;
   std::vector<std::array<long long, 2>> uncut_edges;

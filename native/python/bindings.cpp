@@ -95,7 +95,7 @@ py::dict parameterize(const py::object& vertices, const py::object& triangles,
                       const std::optional<std::vector<double>>& weights, const std::string& auto_mode,
                       const std::string& v_method, const std::string& diffusion, double tolerance, long long max_moves,
                       const std::optional<std::vector<std::array<long long, 2>>>& uncut_edges, const std::string& triangulation,
-                      const std::string& solver, const std::string& poles,
+                      const std::string& solver, const std::string& poles, const std::string& coarse_to_fine,
                       const py::object& progress) {
   const hqd::MeshSoup soup = soup_from(vertices, triangles);
   const auto in_loops = hqd::binding::loops_from(loops ? &*loops : nullptr, weights ? &*weights : nullptr, soup.points.size());
@@ -109,6 +109,7 @@ py::dict parameterize(const py::object& vertices, const py::object& triangles,
   a.triangulation = triangulation;
   a.solver = solver;
   a.poles = poles;
+  a.coarse_to_fine = coarse_to_fine;
   hqd::ParameterizeOptions o = hqd::binding::parameterize_options(a, soup.points.size());
   auto prog = std::make_shared<PythonProgress>();
   prog->callback = progress;
@@ -235,7 +236,7 @@ PYBIND11_MODULE(_native, m) {
         py::arg("weights") = py::none(), py::kw_only(), py::arg("auto_mode") = "handles", py::arg("v_method") = "lsq",
         py::arg("diffusion") = "three-step", py::arg("tolerance") = 1e-7, py::arg("max_moves") = 0,
         py::arg("uncut_edges") = py::none(), py::arg("triangulation") = "auto", py::arg("solver") = "fast",
-        py::arg("poles") = "cones", py::arg("progress") = py::none(),
+        py::arg("poles") = "cones", py::arg("coarse_to_fine") = "auto", py::arg("progress") = py::none(),
         "Runs the whole method; returns a dict of numpy arrays and the report as JSON text.");
   m.def("automatic_loops", &automatic_loops, py::arg("vertices"), py::arg("triangles"), py::arg("mode") = "handles",
         py::arg("allow_fewer") = false,

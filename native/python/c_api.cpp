@@ -156,6 +156,7 @@ int hqd_parameterize(const double* vertices, long long n_vertices, const long lo
       else if (key == "triangulation") a.triangulation = value.get<std::string>();
       else if (key == "solver") a.solver = value.get<std::string>();
       else if (key == "poles") a.poles = value.get<std::string>();
+      else if (key == "coarse_to_fine") a.coarse_to_fine = value.get<std::string>();
       else if (key == "tolerance") a.tolerance = value.get<double>();
       else if (key == "max_moves") a.max_moves = value.get<long long>();
       else throw hqd::InvalidInput("unknown option '" + key + "'");

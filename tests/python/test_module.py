@@ -122,6 +122,18 @@ def test_both_solvers_and_both_v_methods_agree(genus2):
     assert d.zero_indices.sum() == -4
 
 
+def test_coarse_to_fine_is_the_same_foliation_and_can_be_turned_off():
+    """make_torus(48, 20) is the 1-to-4 split of the 24 x 10 grid: the default starts on it."""
+    V, F = hqd.make_torus(48, 20)
+    a = hqd.parameterize(V, F, tolerance=1e-10)
+    b = hqd.parameterize(V, F, tolerance=1e-10, coarse_to_fine="off")
+    assert a.report["foliation"]["coarse_levels"] == 1 and b.report["foliation"]["coarse_levels"] == 0
+    assert a.report["foliation"]["energy"] == pytest.approx(b.report["foliation"]["energy"], rel=1e-8)
+    assert np.abs(a.edge_values - b.edge_values).max() < 1e-6 * b.edge_values.max()
+    with pytest.raises(hqd.InvalidInput, match="coarse_to_fine must be 'auto' or 'off'"):
+        hqd.parameterize(V, F, coarse_to_fine="yes")
+
+
 def test_uncut_edges_stay_off_the_seam():
     """Diagonals a caller added (here: every other edge of a torus grid's quads) are not cut."""
     V, F = hqd.make_torus(24, 10)

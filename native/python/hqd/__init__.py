@@ -91,6 +91,7 @@ def parameterize(
     triangulation: str = "auto",
     solver: str = "fast",
     poles: str = "cones",
+    coarse_to_fine: str = "auto",
     progress: Optional[Callable[[str, float], Optional[bool]]] = None,
 ) -> Result:
     """Global conformal parameterization of a closed triangle mesh of genus >= 1.
@@ -115,6 +116,10 @@ def parameterize(
         "cones" (default: each one-prong vertex pole becomes a cone point of angle pi in the UVs,
         listed with the zeros with index +1, and `warnings` names them) or "error" (raise
         SolverError).  Poles of a run that did not converge, or inside faces, always raise.
+    coarse_to_fine: "auto" (default: with the fast solver, a mesh that is a 1-to-4 midpoint split
+        of a coarser one, e.g. from Blender's Subdivide, is diffused there first and the run
+        starts from that foliation; report["foliation"]["coarse_levels"] counts the coarse
+        meshes) or "off" (always from F(0)).
     progress: progress(stage, fraction) -> None/True to go on, False to cancel (raises Cancelled).
     """
     if isinstance(loops, str):  # "auto" or "auto:MODE", as the command line's --loops
@@ -137,7 +142,7 @@ def parameterize(
         vertices, triangles, loops, weights,
         auto_mode=auto_mode, v_method=v_method, diffusion=diffusion, tolerance=float(tolerance),
         max_moves=int(max_moves), uncut_edges=uncut_edges, triangulation=triangulation, solver=solver,
-        poles=poles, progress=progress,
+        poles=poles, coarse_to_fine=coarse_to_fine, progress=progress,
     )
     return Result(
         corner_uv=d["corner_uv"],

@@ -201,7 +201,7 @@ class _Interrupt:
 
 def parameterize(vertices, triangles, loops=None, weights=None, *, auto_mode="handles", v_method="lsq",
                  diffusion="three-step", tolerance=1e-7, max_moves=0, uncut_edges=None, triangulation="auto",
-                 solver="fast", poles="cones", progress=None):
+                 solver="fast", poles="cones", coarse_to_fine="auto", progress=None):
     arrays, mesh = _mesh(vertices, triangles)
     if loops is None:
         flat = sizes = None
@@ -228,6 +228,8 @@ def parameterize(vertices, triangles, loops=None, weights=None, *, auto_mode="ha
                "solver": _str("solver", solver)}
     if _str("poles", poles) != "cones":   # sent only when asked for: a library older than it still serves the default
         options["poles"] = poles
+    if _str("coarse_to_fine", coarse_to_fine) != "auto":   # likewise
+        options["coarse_to_fine"] = coarse_to_fine
     options = json.dumps(options).encode()
     raised = []
     interrupt = _Interrupt()
