@@ -213,7 +213,9 @@ Outcome run_child(const LoadedMesh& m, const std::vector<Loop>& loops, const Fol
         // Loops to UVs: the natural coordinates as parameterize() runs them (the paper's dual
         // weights are not needed for the default lsq v).
         const auto t0 = std::chrono::steady_clock::now();
-        const auto nc = natural_coordinates(m.mesh, r.conn, r.diffusion.values, r.singularities.zeros, r.tau);
+        NaturalCoordsOptions co;  // as parameterize() sets it
+        co.vertex_order = r.diffusion.elimination_order;
+        const auto nc = natural_coordinates(m.mesh, r.conn, r.diffusion.values, r.singularities.zeros, r.tau, co);
         uv_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         qc_mean = nc.metrics.qc_mean;
       }

@@ -98,6 +98,12 @@ class Stepper {
   }
 
   int solves() const { return solves_; }
+  /// Position of each vertex in the whole mesh's elimination order.
+  std::vector<int> vertex_positions() const {
+    std::vector<int> pos(n_);
+    for (int k = 0; k < n_; ++k) pos[order_[k]] = k;
+    return pos;
+  }
 
   /// As step(), but only the vertices in `patch` may move.  The system is assembled and
   /// factorized over their free vertices alone (always SimplicialLDLT, whatever `factorization`
@@ -719,6 +725,9 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   r.converged = !capped && worst <= threshold;
   r.hit_move_cap = capped;
   r.values = std::move(F);
+#ifdef HQD_HAVE_METIS
+  r.elimination_order = stepper.vertex_positions();  // an AMD order is no use to another graph
+#endif
   return r;
 }
 

@@ -714,7 +714,8 @@ Expression combine(const Expression& x, double s, int arc, double k) {
   return y;
 }
 
-std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vector<double>& u, std::vector<Arc>& arcs) {
+std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vector<double>& u, std::vector<Arc>& arcs,
+                            const std::vector<int>& vertex_order) {
   const Connectivity& c = w.conn;
   const int nd = disk.n, na = static_cast<int>(arcs.size());
   struct Link {
@@ -865,10 +866,34 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
   const Eigen::SparseMatrix<double> Bt = B.transpose();
   const Eigen::SparseMatrix<double> A = Bt * L * B;
   const Eigen::VectorXd rhs = Bt * b;
-  CutLaplacianLdlt ldlt(A);
-  if (ldlt.info() != Eigen::Success) throw SolverError("v solve: factorisation failed");
-  const Eigen::VectorXd y = ldlt.solve(rhs);
-  if (ldlt.info() != Eigen::Success || !y.allFinite()) throw SolverError("v solve: the solution is not finite");
+  Eigen::VectorXd y;
+  if (!vertex_order.empty()) {
+    // NaturalCoordsOptions::vertex_order: the columns in the order of their vertices there (a
+    // tripod vertex at its anchor's place, the arc offsets last), factorized as they come.
+    std::vector<long long> key(n_cols, std::numeric_limits<long long>::max());
+    for (int var = 0; var < nd; ++var) {
+      if (column[var] < 0) continue;
+      int wv = disk.vertex_of[var];
+      if (wv >= static_cast<int>(vertex_order.size())) wv = w.anchor[wv];
+      if (wv >= 0 && wv < static_cast<int>(vertex_order.size())) key[column[var]] = vertex_order[wv];
+    }
+    std::vector<int> cols(n_cols);
+    for (int k = 0; k < n_cols; ++k) cols[k] = k;
+    std::stable_sort(cols.begin(), cols.end(), [&](int a, int b) { return key[a] < key[b]; });
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P(n_cols);
+    for (int k = 0; k < n_cols; ++k) P.indices()[cols[k]] = k;
+    const Eigen::SparseMatrix<double> Ap = P * A * P.transpose();
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(Ap);
+    if (ldlt.info() != Eigen::Success) throw SolverError("v solve: factorisation failed");
+    const Eigen::VectorXd yp = ldlt.solve(P * rhs);
+    if (ldlt.info() != Eigen::Success || !yp.allFinite()) throw SolverError("v solve: the solution is not finite");
+    y = P.transpose() * yp;
+  } else {
+    CutLaplacianLdlt ldlt(A);
+    if (ldlt.info() != Eigen::Success) throw SolverError("v solve: factorisation failed");
+    y = ldlt.solve(rhs);
+    if (ldlt.info() != Eigen::Success || !y.allFinite()) throw SolverError("v solve: the solution is not finite");
+  }
   const Eigen::VectorXd v = B * y;
   // The arc offsets, read off the same parameterisation.
   for (int a = 0; a < na; ++a) {
@@ -1052,7 +1077,8 @@ struct Stages {
 Stages run_stages(const Connectivity& conn, const std::vector<double>& len, const std::vector<double>& F,
                   const std::vector<ZeroPoint>& zeros, double tau, double tol, double Fmax, VMethod method,
                   const std::vector<double>& alpha, const std::vector<std::array<int, 3>>& collapsed,
-                  const std::vector<Hanging>& hanging, const std::vector<char>& keep) {
+                  const std::vector<Hanging>& hanging, const std::vector<char>& keep,
+                  const std::vector<int>& vertex_order) {
   Stages s;
   s.method = method;
   s.w = build_working(conn, len, F, zeros, collapsed, hanging);
@@ -1088,7 +1114,7 @@ Stages run_stages(const Connectivity& conn, const std::vector<double>& len, cons
                       std::to_string(s.u_transition / Fmax) + " of max F");
   std::vector<double> v;
   if (method == VMethod::Lsq) {
-    v = solve_v(w, s.disk, u, s.arcs);
+    v = solve_v(w, s.disk, u, s.arcs, vertex_order);
   } else {
     std::vector<double> alpha_w(wc.n_edges, 0.0);  // tripod edges: no dual flux
     std::copy(alpha.begin(), alpha.end(), alpha_w.begin());
@@ -1723,7 +1749,7 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
 
   // ---- stages 1-4 (decisions on the exact lsq coordinates) ---------------------------------
   const double tol = opts.consistency_tolerance * Fmax;
-  Stages st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, {}, {}, keep);
+  Stages st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, {}, {}, keep, opts.vertex_order);
 
   // ---- coincident zeros: one zero of the summed index at one input vertex -----------------
   // Each group is placed at one input vertex: the face zeros of a group share their anchor.
@@ -1943,7 +1969,8 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
   // segments in the flat metric (a saddle connection of length 0): no v energy there.  The
   // coincidences stay: the holonomy forces them.
   if (changed || !collapsed.empty() || !hanging.empty() || opts.v_method != VMethod::Lsq)
-    st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, opts.v_method, alpha, collapsed, hanging, keep);
+    st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, opts.v_method, alpha, collapsed, hanging, keep,
+                    opts.vertex_order);
   const Working& w = st.w;
   const Connectivity& wc = w.conn;
   const Disk& disk = st.disk;

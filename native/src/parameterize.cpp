@@ -101,6 +101,8 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
   co.uncut_edges.insert(co.uncut_edges.end(), uncut.begin(), uncut.end());
   // The paper's v is the Hodge dual for the weights F is harmonic for.
   if (co.dual_weights.empty()) co.dual_weights = fr.alpha;
+  // The diffusion's elimination order, on the triangulation the coordinates are computed on.
+  if (co.vertex_order.empty()) co.vertex_order = fr.diffusion.elimination_order;
   if (!on_working) {
     r.coords = natural_coordinates(mesh, fr.conn, fr.diffusion.values, cones, fr.tau, co);
   } else {

@@ -154,6 +154,10 @@ struct DiffusionResult {
   bool fell_back = false;           ///< Fast ended unconverged or with a pole and was redone by Whitehead
   int pole_repairs = 0;             ///< disks replaced by pole_repair.h
   int local_rounds = 0;             ///< rounds that solved a patch only (FastDiffusionOptions::local_rounds)
+  /// Position of each vertex in the whole mesh's fill-reducing elimination order of the solves
+  /// (nested dissection with METIS), for other solves on the same vertex graph
+  /// (NaturalCoordsOptions::vertex_order); empty without one (or after the fallback).
+  std::vector<int> elimination_order;
 };
 
 /// \pre F0 valid on every face, alpha > 0, weight_max > 0.

@@ -173,6 +173,10 @@ struct NaturalCoordsOptions {
   std::vector<int> uncut_edges;  ///< input edges the seam avoids (e.g. diagonals a caller added to
                                  ///< split quads): the cut's trees avoid them; one is cut only if
                                  ///< no other edge closes the disk (the metrics then show its seam)
+  /// Optional: a fill-reducing order of the vertices (position per vertex), e.g. the diffusion's
+  /// (DiffusionResult::elimination_order, the same vertex graph): the v solve takes its columns in
+  /// that order instead of ordering them itself (METIS, about two thirds of its time at 30k).
+  std::vector<int> vertex_order;
   bool merge_coincident_zeros = true;  ///< zeros with the same natural coordinates become one zero
                                        ///< at one input vertex (false: the old behaviour, which
                                        ///< collapses the faces between their anchors)
