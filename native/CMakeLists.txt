@@ -15,6 +15,7 @@ add_library(hqd
   src/pole_repair.cpp
   src/pipeline.cpp
   src/subdivision.cpp
+  src/coarsening.cpp
   src/generate.cpp
   src/uv_output.cpp
   src/natural_coords.cpp
