@@ -542,6 +542,8 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   // repeated moves.  It ends when a sweep finds no unvisited, unmarked vertex to move.
   DiffusionResult r;
   std::vector<char> visited(c.n_vertices, opts.pole_free_start ? 1 : 0);
+  if (!opts.pole_free_start && static_cast<int>(opts.start_region.size()) == c.n_vertices)
+    for (int v = 0; v < c.n_vertices; ++v) visited[v] = opts.start_region[v] ? 0 : 1;
   const auto t1 = Clock::now();
   const long long sweep_budget = opts.fast.sweep_moves > 0 ? opts.fast.sweep_moves : c.n_vertices;
   for (int sweep = 0; sweep < (opts.pole_free_start ? 0 : opts.fast.max_sweeps); ++sweep) {

@@ -128,6 +128,10 @@ struct DiffusionOptions {
   /// stages 1 and 2, which exist to lead F(0)'s poles away without leaving stuck ones, are
   /// skipped and stage 3 starts at once (gen:2:17 split twice: 0.4 s less at 31k vertices).
   bool pole_free_start = false;
+  /// Solver Fast, a start of the class that is not pole-free (a coarse-to-fine start carried
+  /// across flips can show pole-zero pairs, coarsening.h): #V flags of the vertices around its
+  /// poles.  Stages 1 and 2 move only those (every other vertex counts as visited); empty: all.
+  std::vector<char> start_region;
   ProgressCallback progress;        ///< optional
 };
 
