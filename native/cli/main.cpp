@@ -4,17 +4,18 @@
 //   hqd generate --genus G [--resolution N] [--subdivide K] --out MESH.obj   (G 1..10, N >= 4, default 32; K 0..4)
 //   hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]
 //   hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels|pants] [--diffusion three-step|gtp] [--tol T] [--max-moves N]
-//               [--solver fast|whitehead] [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|off]
+//               [--solver fast|whitehead] [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|subdivision|off]
 //               [--report REPORT.json] [--foliation-out F.json] [--quiet]
 //   hqd param MESH --loops LOOPS.json|auto[:handles|tunnels|pants] --out OUT.obj [--v-method lsq|dual]
 //               [--diffusion three-step|gtp] [--tol T] [--max-moves N] [--solver fast|whitehead]
-//               [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|off] [--poles cones|error]
+//               [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|subdivision|off] [--poles cones|error]
 //               [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]
 //
 // --tol: a finite number > 0 (default 1e-7); --max-moves: a total move cap >= 1, or 0 for the
 // default (20000 per vertex).
-// --coarse-to-fine: with the fast solver, a mesh that is a 1-to-4 split of a coarser one is
-// diffused there first (subdivision.h); off: always from F(0).
+// --coarse-to-fine: with the fast solver, the run starts from a coarser mesh's foliation: the
+// one the mesh is a 1-to-4 split of (subdivision.h), else an intrinsic coarsening of it
+// (coarsening.h); subdivision: only the former; off: always from F(0).
 // --poles: what param does with poles the diffusion leaves: cones (default; cone points of angle
 // pi in the UVs, with a warning) or error.
 // Exit codes: 0 ok, 2 bad input (one line "error: ..." on stderr), 1 the solver did not reach a
@@ -55,10 +56,10 @@ const char* kUsage =
     "  hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]\n"
     "  hqd foliate MESH --loops LOOPS.json|auto[:handles|tunnels|pants] [--diffusion three-step|gtp] [--tol T]\n"
     "              [--max-moves N] [--solver fast|whitehead] [--triangulation auto|intrinsic|clamp]\n"
-    "              [--coarse-to-fine auto|off] [--report REPORT.json] [--foliation-out F.json] [--quiet]\n"
+    "              [--coarse-to-fine auto|subdivision|off] [--report REPORT.json] [--foliation-out F.json] [--quiet]\n"
     "  hqd param MESH --loops LOOPS.json|auto[:handles|tunnels|pants] --out OUT.obj [--v-method lsq|dual]\n"
     "              [--diffusion three-step|gtp] [--tol T] [--max-moves N] [--solver fast|whitehead]\n"
-    "              [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|off] [--poles cones|error]\n"
+    "              [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|subdivision|off] [--poles cones|error]\n"
     "              [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]\n"
     "  (--tol T: finite, > 0, default 1e-7; --max-moves N: >= 1, 0 = default, 20000 per vertex)\n";
 
@@ -289,8 +290,9 @@ FoliateRun prepare_foliate(const Args& a, bool find_auto) {
   else throw hqd::InvalidInput("--solver must be fast or whitehead, got '" + solver + "'");
   const std::string c2f = a.get("coarse-to-fine", "auto");
   if (c2f == "auto") o.coarse_to_fine = true;
+  else if (c2f == "subdivision") o.coarse_to_fine = true, o.coarse_intrinsic = false;
   else if (c2f == "off") o.coarse_to_fine = false;
-  else throw hqd::InvalidInput("--coarse-to-fine must be auto or off, got '" + c2f + "'");
+  else throw hqd::InvalidInput("--coarse-to-fine must be auto, subdivision or off, got '" + c2f + "'");
   const std::string tri = a.get("triangulation", "auto");
   if (tri == "intrinsic") o.triangulation = hqd::Triangulation::IntrinsicDelaunay;
   else if (tri == "clamp") o.triangulation = hqd::Triangulation::Clamp;

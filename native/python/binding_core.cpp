@@ -69,8 +69,9 @@ ParameterizeOptions parameterize_options(const ParameterizeArgs& a, size_t n_ver
   else if (a.triangulation == "auto") o.foliate.triangulation = Triangulation::Auto;
   else throw InvalidInput("triangulation must be 'auto', 'intrinsic' or 'clamp', got '" + a.triangulation + "'");
   if (a.coarse_to_fine == "auto") o.foliate.coarse_to_fine = true;
+  else if (a.coarse_to_fine == "subdivision") o.foliate.coarse_to_fine = true, o.foliate.coarse_intrinsic = false;
   else if (a.coarse_to_fine == "off") o.foliate.coarse_to_fine = false;
-  else throw InvalidInput("coarse_to_fine must be 'auto' or 'off', got '" + a.coarse_to_fine + "'");
+  else throw InvalidInput("coarse_to_fine must be 'auto', 'subdivision' or 'off', got '" + a.coarse_to_fine + "'");
   if (a.poles == "cones") o.poles = PolePolicy::Cones;
   else if (a.poles == "error") o.poles = PolePolicy::Error;
   else throw InvalidInput("poles must be 'cones' or 'error', got '" + a.poles + "'");

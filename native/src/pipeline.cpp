@@ -1,5 +1,6 @@
 #include "hqd/pipeline.h"
 
+#include "hqd/coarsening.h"
 #include "hqd/errors.h"
 #include "hqd/subdivision.h"
 
@@ -45,27 +46,21 @@ bool meets_requested_rule(const DiffusionResult& r, double tolerance) {
   return r.converged || (!r.hit_move_cap && r.max_gradient <= tolerance);
 }
 
-// FoliateOptions::coarse_to_fine.  `curves` (per loop, the cyclic sequence of conn's edges its
-// dual curve crosses) are restricted to the coarse mesh that `soup` is the 1-to-4 split of
-// (restrict_curve); F(0) there is the weights times their crossing counts.  The diffusion runs
-// there (on its input triangulation with clamped weights, itself started from the next coarser
-// mesh), and its foliation comes back prolonged onto conn's edges.  Empty if there is no coarse
-// mesh, or its run does not meet the requested stopping rule pole-free.  `levels` counts the
-// coarse meshes used.  (subdivision.h)
-std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn, const std::vector<std::vector<int>>& curves,
-                                 const std::vector<double>& weights, const FoliateOptions& opts, double wmax, double tau,
-                                 int& levels) {
-  levels = 0;
-  const std::optional<SubdivisionLevel> level = unsubdivide(conn, soup);
-  if (!level || static_cast<int>(level->fine_vertex.size()) < kMinCoarseVertices) return {};
-  const TriMesh coarse = build_mesh(level->coarse);  // unsubdivide built it once already
-  const Connectivity cc = build_connectivity(coarse);
+// The options of a coarse run: only a start (a failed one is dropped, not redone), reported as
+// one progress stage of its own.
+DiffusionOptions coarse_options(const FoliateOptions& opts) {
   DiffusionOptions d = opts.diffusion;
-  d.fast.fallback = false;  // only a start: a failed one is dropped, not redone
+  d.fast.fallback = false;
+  // No pole repair on a coarse mesh: its disk keeps the class only where the pole and the zero
+  // lie on one leaf, which it cannot always tell (pole_repair.h), and coarse meshes leave stuck
+  // poles more often.  On genus 4 (generate_surface({4, 30})) a coarse repair took the fine run
+  // to an energy 9e-4 below the one both solvers reach from F(0).  A coarse run that keeps a
+  // pole is not used (docs/algorithm-notes.md Sec. 14).
+  d.fast.pole_repair_passes = 0;
   d.loop_odd_edges.clear();
   d.class_reference.clear();
   d.pole_free_start = false;
-  if (opts.diffusion.progress) {  // the coarse runs report as one stage of their own
+  if (opts.diffusion.progress) {
     const ProgressCallback outer = opts.diffusion.progress;
     d.progress = [outer](const Progress& p) {
       Progress q = p;
@@ -74,27 +69,144 @@ std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn,
       return outer(q);
     };
   }
+  return d;
+}
+
+// A foliation carried across edge flips is the same foliation, but its values can show a pole
+// beside a zero where a flip put both prongs of a regular vertex into one triangle (the vertex
+// then has one tight corner; coarsening.h).  Such a start is used as it is, and stages 1 and 2
+// (Whitehead moves, which keep the class) run only around its poles: `d` gets
+// pole_free_start, or start_region (the vertices within kStartPoleRings rings of a pole).
+// Returns false if F is not valid.  (The pole repair's disk would collapse most pairs at once,
+// but it keeps the class only where the pair lies on one leaf, which it cannot always tell:
+// docs/algorithm-notes.md Sec. 14.)
+constexpr int kStartPoleRings = 6;
+bool start_options(const Connectivity& c, const std::vector<double>& F, double tau, DiffusionOptions& d) {
+  const Classification k = classify(c, F, tau);
+  if (k.invalid_faces > 0) return false;
+  d.pole_free_start = k.poles.empty();
+  d.start_region.clear();
+  if (d.pole_free_start) return true;
+  std::vector<int> ring;
+  d.start_region.assign(c.n_vertices, 0);
+  for (const auto& p : k.poles) {
+    const int v = p.is_face ? c.face_vertices[p.id][0] : p.id;
+    if (!d.start_region[v]) d.start_region[v] = 1, ring.push_back(v);
+  }
+  for (int r = 0; r < kStartPoleRings; ++r) {
+    std::vector<int> next;
+    for (int v : ring)
+      for (int j = c.star_begin[v]; j < c.star_begin[v + 1]; ++j)
+        if (!d.start_region[c.star_nbr[j]]) d.start_region[c.star_nbr[j]] = 1, next.push_back(c.star_nbr[j]);
+    ring = std::move(next);
+  }
+  return true;
+}
+
+// Per loop, the edges a function of crossing counts is odd on.
+std::vector<int> odd_edges(const std::vector<double>& count) {
+  std::vector<int> odd;
+  for (int e = 0; e < static_cast<int>(count.size()); ++e)
+    if (std::llround(count[e]) % 2 != 0) odd.push_back(e);
+  return odd;
+}
+
+std::vector<double> soup_lengths(const MeshSoup& soup, const Connectivity& conn) {
+  std::vector<double> len(conn.n_edges);
+  for (int e = 0; e < conn.n_edges; ++e) {
+    const auto& p = soup.points[conn.edge_vertices[e][0]];
+    const auto& q = soup.points[conn.edge_vertices[e][1]];
+    len[e] = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+  }
+  return len;
+}
+
+// FoliateOptions::coarse_intrinsic: the coarse-to-fine start on a mesh that is not a 1-to-4
+// split (coarsening.h).  The loops' crossing counts and F(0) are carried down the coarsening
+// (exactly: the removal rule keeps their class); the coarsest level diffuses from its F(0),
+// each finer one from the level below's foliation, prolonged (start_options).  A level whose
+// run misses the requested stopping rule or keeps a pole is dropped, and the next finer level
+// starts from its own F(0).  Empty if the mesh does not coarsen or the finest coarse level was
+// dropped.  The result lives on conn's edges and can show carried pole-zero pairs
+// (start_options).
+std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<double>& length,
+                                    const std::vector<std::vector<int>>& curves, const std::vector<double>& weights,
+                                    const FoliateOptions& opts, double wmax, double tau, int& levels) {
+  levels = 0;
+  std::vector<std::vector<double>> functions(1 + curves.size(), std::vector<double>(conn.n_edges, 0.0));
+  for (size_t i = 0; i < curves.size(); ++i)
+    for (int e : curves[i]) functions[0][e] += weights[i], functions[1 + i][e] += 1.0;
+  CoarseningOptions co;
+  co.min_vertices = kMinCoarseVertices;
+  const Coarsening cz = coarsen_intrinsic(conn, length, functions, co);
+  const int K = static_cast<int>(cz.levels.size());
+  if (K == 0) return {};
+  const DiffusionOptions base = coarse_options(opts);
+  std::vector<double> F;
+  int used = 0;  // levels whose foliation F carries
+  for (int k = K - 1; k >= 0; --k) {
+    const CoarseLevel& L = cz.levels[k];
+    DiffusionOptions d = base;
+    for (size_t i = 1; i < L.functions.size(); ++i) d.loop_odd_edges.push_back(odd_edges(L.functions[i]));
+    std::vector<double> alpha = cotan_weights_from_lengths(L.conn, L.length);
+    int clamped = 0;
+    clamp_weights(alpha, opts.min_weight_ratio, clamped);
+    if (!F.empty() && !start_options(L.conn, F, tau, d)) F.clear();
+    if (!F.empty()) {
+      d.class_reference = L.functions[0];
+      d.tolerance *= kStartTolerance;
+    }
+    const DiffusionResult r = diffuse(L.conn, alpha, F.empty() ? L.functions[0] : std::move(F), wmax, d);
+    const Classification kc = classify(L.conn, r.values, tau);
+    if (!meets_requested_rule(r, opts.diffusion.tolerance) || !kc.poles.empty() || kc.invalid_faces > 0) {
+      F.clear();  // the next finer level starts from its own F(0)
+      used = 0;
+      continue;
+    }
+    F = prolong_intrinsic(cz, k, r.values, tau);
+    ++used;
+  }
+  levels = used;
+  return F;
+}
+
+// FoliateOptions::coarse_to_fine.  `curves` (per loop, the cyclic sequence of conn's edges its
+// dual curve crosses) are restricted to the coarse mesh that `soup` is the 1-to-4 split of
+// (restrict_curve); F(0) there is the weights times their crossing counts.  The diffusion runs
+// there (on its input triangulation with clamped weights, itself started from the next coarser
+// mesh), and its foliation comes back prolonged onto conn's edges.  A mesh that is no such split
+// is coarsened intrinsically instead (intrinsic_start) if opts.coarse_intrinsic.  Empty if there
+// is no coarse mesh, or its run does not meet the requested stopping rule pole-free.  `levels`
+// counts the coarse meshes used.  (subdivision.h, coarsening.h)
+std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn, const std::vector<std::vector<int>>& curves,
+                                 const std::vector<double>& weights, const FoliateOptions& opts, double wmax, double tau,
+                                 int& levels) {
+  levels = 0;
+  const std::optional<SubdivisionLevel> level = unsubdivide(conn, soup);
+  if (!level)
+    return opts.coarse_intrinsic ? intrinsic_start(conn, soup_lengths(soup, conn), curves, weights, opts, wmax, tau, levels)
+                                 : std::vector<double>{};
+  if (static_cast<int>(level->fine_vertex.size()) < kMinCoarseVertices) return {};
+  const TriMesh coarse = build_mesh(level->coarse);  // unsubdivide built it once already
+  const Connectivity cc = build_connectivity(coarse);
+  DiffusionOptions d = coarse_options(opts);
   std::vector<std::vector<int>> curves_c;
   std::vector<double> F0c(cc.n_edges, 0.0);
   for (size_t i = 0; i < curves.size(); ++i) {
     curves_c.push_back(restrict_curve(conn, curves[i], *level, cc));
-    std::vector<int> count(cc.n_edges, 0);
-    for (int e : curves_c.back()) ++count[e];
-    std::vector<int> odd;
-    for (int e = 0; e < cc.n_edges; ++e) {
-      F0c[e] += weights[i] * count[e];
-      if (count[e] % 2 != 0) odd.push_back(e);
-    }
-    d.loop_odd_edges.push_back(std::move(odd));
+    std::vector<double> count(cc.n_edges, 0.0);
+    for (int e : curves_c.back()) count[e] += 1.0;
+    for (int e = 0; e < cc.n_edges; ++e) F0c[e] += weights[i] * count[e];
+    d.loop_odd_edges.push_back(odd_edges(count));
   }
   std::vector<double> alpha = cotan_weights(coarse, cc);
   int clamped = 0;
   clamp_weights(alpha, opts.min_weight_ratio, clamped);
   int sub = 0;
   std::vector<double> start = coarse_start(level->coarse, cc, curves_c, weights, opts, wmax, tau, sub);
-  if (!start.empty()) {  // coarse_start returns only pole-free starts
+  if (!start.empty() && !start_options(cc, start, tau, d)) start.clear();
+  if (!start.empty()) {
     d.class_reference = F0c;
-    d.pole_free_start = true;
     d.tolerance *= kStartTolerance;
   }
   const DiffusionResult r = diffuse(cc, alpha, start.empty() ? F0c : std::move(start), wmax, d);
@@ -225,12 +337,11 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
   }
   DiffusionOptions dopts = opts.diffusion;
   dopts.loop_odd_edges = r.loop_odd_edges;
-  bool from_start = !start.empty();
+  DiffusionOptions s = dopts;
+  // Flips can show a pole where there was none (start_options).
+  bool from_start = !start.empty() && start_options(*work, start, r.tau, s);
   if (from_start) {
-    DiffusionOptions s = dopts;
     s.class_reference = init.values;
-    // coarse_start checked it on the input; flips can show a pole where there was none.
-    s.pole_free_start = classify(*work, start, r.tau).poles.empty();
     s.tolerance *= kStartTolerance;
     s.fast.fallback = false;  // a failed run from the start is redone from F(0) below, as before
     r.diffusion = diffuse(*work, r.alpha, std::move(start), wmax, s);

@@ -70,7 +70,7 @@ expect genus1_two_loops "exactly 1 loop" -- "$hqd" foliate "$tmp/torus.obj" --lo
 expect param_no_out "param needs --out" -- "$hqd" param "$tmp/torus.obj" --loops "$tmp/torus_loop.json"
 expect param_bad_solver "fast or whitehead" -- "$hqd" param "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --solver best --out "$tmp/x.obj"
 expect param_bad_triangulation "intrinsic or clamp" -- "$hqd" foliate "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --triangulation flat
-expect bad_coarse_to_fine "auto or off" -- "$hqd" foliate "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --coarse-to-fine yes
+expect bad_coarse_to_fine "auto, subdivision or off" -- "$hqd" foliate "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --coarse-to-fine yes
 expect bad_subdivide "0 to 4" -- "$hqd" generate --genus 2 --subdivide 5 --out "$tmp/x.obj"
 expect huge_subdivide "more than about 2M vertices" -- "$hqd" generate --genus 2 --resolution 200 --subdivide 4 --out "$tmp/x.obj"
 expect param_bad_v "lsq or dual" -- "$hqd" param "$tmp/torus.obj" --loops "$tmp/torus_loop.json" --v-method best --out "$tmp/x.obj"

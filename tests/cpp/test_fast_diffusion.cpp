@@ -243,7 +243,9 @@ TEST(FastDiffusion, LocalRoundsReachTheSameFoliation) {
   const auto L = test::load_tri_mesh(generate_surface({2, 30}));
   const Connectivity c = build_connectivity(L.mesh);
   const auto loops = test::loop_configurations(L.mesh, c, 2, 1, 1).at(0);
-  FoliateOptions with = options(DiffusionSolver::Fast, 1e-10), without = with;
+  FoliateOptions with = options(DiffusionSolver::Fast, 1e-10);
+  with.coarse_to_fine = false;  // from F(0), where the rounds are many; a coarse start needs 1 or 2
+  FoliateOptions without = with;
   without.diffusion.fast.local_rounds = 0;
   const auto a = foliate(L.mesh, L.report, loops, with);
   const auto b = foliate(L.mesh, L.report, loops, without);

@@ -1180,6 +1180,7 @@ TEST(NaturalCoordsLengths, AdjacentZeroVerticesMergeIntoOneDoubleZero) {
   FoliateOptions o;
   o.diffusion.tolerance = 1e-7;
   o.triangulation = Triangulation::IntrinsicDelaunay;
+  o.coarse_to_fine = false;  // the foliation from F(0) is the one with two adjacent simple zero vertices
   const auto f = foliate(L.mesh, L.report, automatic_loops(L.mesh, build_connectivity(L.mesh), 2), o);
   ASSERT_TRUE(f.diffusion.converged);
   ASSERT_TRUE(f.working_singularities.poles.empty());

@@ -179,6 +179,7 @@ TEST(PoleRepair, GenusOneMatchesTheIndependentSolve) {
     o.diffusion.tolerance = 1e-9;
     o.diffusion.fast.fallback = false;
     o.diffusion.fast.pole_repair_passes = 0;
+    o.coarse_to_fine = false;  // the case is the run from F(0) (the coarse start avoids the stuck poles)
     const auto stuck = foliate(m.mesh, m.report, loops, o);
     o.diffusion.fast.pole_repair_passes = FastDiffusionOptions{}.pole_repair_passes;
     const auto r = foliate(m.mesh, m.report, loops, o);

@@ -23,6 +23,7 @@ FoliateOptions tight(bool coarse_to_fine, double tol = 1e-10) {
   FoliateOptions o;
   o.diffusion.tolerance = tol;
   o.coarse_to_fine = coarse_to_fine;
+  o.coarse_intrinsic = false;  // the subdivision route alone (test_coarsening.cpp has the other)
   return o;
 }
 

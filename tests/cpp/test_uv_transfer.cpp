@@ -349,6 +349,7 @@ TEST(Pipeline, AutoKeepsTheClampedRunOnlyWhereItIsPoleFree) {
       FoliateOptions o;
       o.triangulation = t;
       o.diffusion.max_moves = 300000;
+      o.coarse_to_fine = false;  // the fixtures' poles are the runs' from F(0) (the coarse start avoids them)
       return foliate(L.mesh, L.report, loops, o);
     };
     const FoliateResult in = run(Triangulation::IntrinsicDelaunay), cl = run(Triangulation::Clamp),

@@ -130,7 +130,7 @@ def test_coarse_to_fine_is_the_same_foliation_and_can_be_turned_off():
     assert a.report["foliation"]["coarse_levels"] == 1 and b.report["foliation"]["coarse_levels"] == 0
     assert a.report["foliation"]["energy"] == pytest.approx(b.report["foliation"]["energy"], rel=1e-8)
     assert np.abs(a.edge_values - b.edge_values).max() < 1e-6 * b.edge_values.max()
-    with pytest.raises(hqd.InvalidInput, match="coarse_to_fine must be 'auto' or 'off'"):
+    with pytest.raises(hqd.InvalidInput, match="coarse_to_fine must be 'auto', 'subdivision' or 'off'"):
         hqd.parameterize(V, F, coarse_to_fine="yes")
 
 

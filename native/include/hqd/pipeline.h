@@ -26,8 +26,15 @@
 // step tolerance; a run that then misses the requested rule or keeps a pole is redone from F(0).
 // The pole repair's class floors stay those of F(0).  The same class, so the same foliation
 // (tests/cpp/test_subdivision.cpp); 3 to 8 times faster at 30k vertices, 21 times at 125k
-// (docs/benchmarks.md, "Coarse to fine").  The start is computed once per call (Auto's
-// clamped redo reuses it).  `coarse_levels` reports it.
+// (docs/benchmarks.md, "Coarse to fine").  Any other mesh (and the coarsest split mesh) is
+// coarsened intrinsically instead (`coarse_intrinsic`; coarsening.h): edge flips and
+// valence-3 vertex removals that carry F(0) and each loop's crossings exactly, levels of a
+// quarter of the vertices down to 200, each diffused from the one below, prolonged back; the
+// coarse runs make no pole repair, and one that keeps a pole is not used.  Values carried across
+// flips can show pole-zero pairs on one leaf, so a start with poles runs stages 1 and 2 within
+// 6 rings of them (DiffusionOptions::start_region) instead of being refused
+// (tests/cpp/test_coarsening.cpp).  The start is computed once per call (Auto's clamped redo
+// reuses it).  `coarse_levels` reports it.
 // `Triangulation::Auto` (the default) is IntrinsicDelaunay; when its diffusion leaves poles it
 // is redone as Clamp, and the clamped run is returned if it has no pole, or if only its poles
 // can be cone points of the map (poles_can_be_cones; parameterize.h), else the intrinsic one,
@@ -66,6 +73,11 @@ struct FoliateOptions {
   /// Same class; a start that fails (poles, unconverged) is dropped and F(0) used.  gen:2:17 split twice (31k vertices): 0.85-1.03 s
   /// against 6.9 s (docs/benchmarks.md).
   bool coarse_to_fine = true;
+  /// With coarse_to_fine, on a mesh that is no such split: coarsen it intrinsically (edge flips
+  /// and valence-3 vertex removals that carry the class exactly, coarsening.h) and start from
+  /// the coarse levels' foliation the same way.  gen:2:70 (29,771 vertices): see
+  /// docs/benchmarks.md.
+  bool coarse_intrinsic = true;
 };
 
 struct FoliateResult {

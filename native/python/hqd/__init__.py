@@ -116,10 +116,11 @@ def parameterize(
         "cones" (default: each one-prong vertex pole becomes a cone point of angle pi in the UVs,
         listed with the zeros with index +1, and `warnings` names them) or "error" (raise
         SolverError).  Poles of a run that did not converge, or inside faces, always raise.
-    coarse_to_fine: "auto" (default: with the fast solver, a mesh that is a 1-to-4 midpoint split
-        of a coarser one, e.g. from Blender's Subdivide, is diffused there first and the run
-        starts from that foliation; report["foliation"]["coarse_levels"] counts the coarse
-        meshes) or "off" (always from F(0)).
+    coarse_to_fine: "auto" (default: with the fast solver, the run starts from the foliation of
+        coarser meshes, diffused first: the one a 1-to-4 midpoint split (e.g. Blender's
+        Subdivide) was made from, else an intrinsic coarsening of the mesh;
+        report["foliation"]["coarse_levels"] counts the coarse meshes), "subdivision" (only the
+        former) or "off" (always from F(0)).
     progress: progress(stage, fraction) -> None/True to go on, False to cancel (raises Cancelled).
     """
     if isinstance(loops, str):  # "auto" or "auto:MODE", as the command line's --loops

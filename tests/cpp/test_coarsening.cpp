@@ -1,0 +1,200 @@
+// Intrinsic coarsening (coarsening.h): every level is a closed triangulation of the same surface
+// carrying F(0) and the loops' crossing counts exactly (valid, whole counts, the same index sum);
+// the removal rule keeps a vertex that a curve circles; on a torus (one harmonic foliation per
+// class) the start from the coarse levels, and the round trip of the harmonic foliation down the
+// coarsening and back, end at the independent linear solve; on genus 2 the start reaches the
+// harmonic foliation of the run from F(0), with fewer solves.
+#include "support.h"
+
+#include "hqd/coarsening.h"
+#include "hqd/foliation.h"
+#include "hqd/generate.h"
+#include "hqd/intrinsic.h"
+#include "hqd/loops.h"
+
+#include <algorithm>
+#include <cmath>
+
+using namespace hqd;
+
+namespace {
+
+struct Case {
+  LoadedMesh L;
+  Connectivity c;
+  InitialFoliation init;
+  std::vector<std::vector<double>> functions;  // F(0), then each loop's crossing counts
+};
+
+Case setup(const TriMesh& mesh, int genus) {
+  Case s{test::load_tri_mesh(mesh), {}, {}, {}};
+  s.c = build_connectivity(s.L.mesh);
+  std::vector<Loop> loops = automatic_loops(s.L.mesh, s.c, genus, {});
+  loops.back().weight = 1.5;
+  s.init = initial_foliation(s.c, genus, loops);
+  s.functions.push_back(s.init.values);
+  for (const auto& loop : s.init.loops) {
+    std::vector<double> count(s.c.n_edges, 0.0);
+    for (int e : loop.rungs) count[e] += 1.0;
+    s.functions.push_back(std::move(count));
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(Coarsening, LevelsAreClosedTriangulationsCarryingTheLoopsExactly) {
+  const Case s = setup(generate_surface({2, 40}), 2);
+  const Coarsening cz = coarsen_intrinsic(s.c, edge_lengths(s.L.mesh, s.c), s.functions);
+  ASSERT_GE(cz.levels.size(), 2u);
+  int previous = s.c.n_vertices;
+  for (const CoarseLevel& L : cz.levels) {
+    const Connectivity& c = L.conn;
+    EXPECT_LE(c.n_vertices, previous / 4 + 1);
+    EXPECT_GE(c.n_vertices, 200);
+    previous = c.n_vertices;
+    EXPECT_EQ(c.n_vertices - c.n_edges + c.n_faces, -2);
+    EXPECT_EQ(2 * c.n_edges, 3 * c.n_faces);
+    for (int f = 0; f < c.n_faces; ++f) {
+      const auto& fe = c.face_edges[f];
+      const double a = L.length[fe[0]], b = L.length[fe[1]], d = L.length[fe[2]];
+      EXPECT_TRUE(a < b + d && b < a + d && d < a + b) << "face " << f;
+    }
+    for (int e = 0; e < c.n_edges; ++e) EXPECT_NE(c.edge_faces[e][0], c.edge_faces[e][1]);
+    // F(0) and every loop's counts: valid, whole numbers, the index sum 4 - 4g.
+    for (size_t i = 0; i < L.functions.size(); ++i) {
+      const Classification k = classify(c, L.functions[i], 1e-9);
+      EXPECT_EQ(k.invalid_faces, 0) << "function " << i;
+      EXPECT_EQ(k.index_sum, -4);
+      if (i > 0)
+        for (double x : L.functions[i]) EXPECT_EQ(x, std::round(x));
+    }
+    // F(0) is the weighted sum of the loops' counts, as on the fine mesh.
+    for (int e = 0; e < c.n_edges; ++e)
+      EXPECT_NEAR(L.functions[0][e], L.functions[1][e] + 1.5 * L.functions[2][e], 1e-12);
+  }
+  // The first level leaves no vertex beside a loop behind for lack of a rule: at most a few
+  // percent of removals are refused by it.
+  EXPECT_LT(cz.kept_by_class, s.c.n_vertices / 20);
+}
+
+TEST(Coarsening, AVertexACurveCirclesIsKept) {
+  // The curve around one vertex v crosses each of its spokes once.  Removing v would leave a
+  // curve around nothing (another class); the removal rule keeps it, and every level still
+  // carries the curve exactly: 1 on v's spokes, 0 elsewhere.
+  const TriMesh mesh = generate_surface({1, 24});
+  const Connectivity c = build_connectivity(mesh);
+  const int v = 37;
+  std::vector<double> around(c.n_edges, 0.0);
+  for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) around[c.star_spoke[k]] = 1.0;
+  const Coarsening cz = coarsen_intrinsic(c, edge_lengths(mesh, c), {around});
+  ASSERT_FALSE(cz.levels.empty());
+  EXPECT_GT(cz.kept_by_class, 0);
+  for (const CoarseLevel& L : cz.levels) {
+    const auto it = std::find(L.vertex_id.begin(), L.vertex_id.end(), v);
+    ASSERT_NE(it, L.vertex_id.end());
+    const int cv = static_cast<int>(it - L.vertex_id.begin());
+    std::vector<double> expect(L.conn.n_edges, 0.0);
+    for (int k = L.conn.star_begin[cv]; k < L.conn.star_begin[cv + 1]; ++k) expect[L.conn.star_spoke[k]] = 1.0;
+    for (int e = 0; e < L.conn.n_edges; ++e) EXPECT_EQ(L.functions[0][e], expect[e]) << "edge " << e;
+  }
+}
+
+TEST(Coarsening, OnATorusTheStartAndTheRoundTripGiveTheLinearSolve) {
+  // A torus has one harmonic foliation per class and no zeros: the linear solve of the
+  // meridian's class (an independent Eigen solve).  make_torus(99, 41) is no 1-to-4 split, so
+  // the pipeline's start comes from the intrinsic coarsening, and must end there; so must the
+  // run from that foliation itself carried down the coarsening (with F(0), the removal rule
+  // holding for both) and prolonged back up, which checks restriction and prolongation alone.
+  const int nu = 99, nv = 41;
+  const auto L = test::load_tri_mesh(make_torus(nu, nv));
+  const double w = 1.3;
+  FoliateOptions o;
+  o.diffusion.tolerance = 1e-10;
+  const FoliateResult r = foliate(L.mesh, L.report, {test::torus_meridian(nu, nv, 0, w)}, o);
+  EXPECT_EQ(r.coarse_levels, 2);
+  ASSERT_TRUE(r.diffusion.converged);
+  ASSERT_TRUE(!r.intrinsic || r.working.flips.empty());
+  EXPECT_TRUE(r.singularities.poles.empty());
+  EXPECT_TRUE(r.singularities.zeros.empty());
+  const std::vector<double> lin = test::linear_torus_foliation(r.conn, r.alpha, nu, nv, w);
+  const auto max_diff = [&](const std::vector<double>& a) {
+    double d = 0.0;
+    for (size_t e = 0; e < a.size(); ++e) d = std::max(d, std::abs(a[e] - lin[e]) / w);
+    return d;
+  };
+  EXPECT_LT(max_diff(r.diffusion.values), 1e-6);
+  EXPECT_NEAR(r.diffusion.energy, dirichlet_energy(r.alpha, lin), 1e-9 * r.diffusion.energy);
+
+  // The round trip of the linear solve.
+  std::vector<double> count(r.conn.n_edges, 0.0);
+  for (int e : r.loops[0].rungs) count[e] += 1.0;
+  const Coarsening cz = coarsen_intrinsic(r.conn, edge_lengths(L.mesh, r.conn), {r.initial, count, lin});
+  ASSERT_EQ(cz.levels.size(), 2u);
+  const double tau = 1e-10 * w;
+  std::vector<double> F = cz.levels.back().functions.back();
+  for (int k = 1; k >= 0; --k) {
+    const Classification q = classify(cz.levels[k].conn, cz.levels[k].functions.back(), tau);
+    EXPECT_EQ(q.invalid_faces, 0);
+    EXPECT_EQ(q.index_sum, 0);
+    F = prolong_intrinsic(cz, k, F, tau);
+    const Classification p = classify(k > 0 ? cz.levels[k - 1].conn : r.conn, F, tau);
+    EXPECT_EQ(p.invalid_faces, 0) << "level " << k - 1;
+    EXPECT_EQ(p.index_sum, 0);
+  }
+  DiffusionOptions d = o.diffusion;
+  d.class_reference = r.initial;
+  d.loop_odd_edges = r.loop_odd_edges;
+  const DiffusionResult back = diffuse(r.conn, r.alpha, F, w, d);
+  ASSERT_TRUE(back.converged);
+  EXPECT_TRUE(classify(r.conn, back.values, tau).poles.empty());
+  EXPECT_LT(max_diff(back.values), 1e-6);
+  EXPECT_NEAR(back.energy, dirichlet_energy(r.alpha, lin), 1e-9 * back.energy);
+}
+
+TEST(Coarsening, StartFromTheCoarseLevelsReachesTheSameHarmonicFoliation) {
+  // Not a subdivision mesh: the start comes from the intrinsic coarsening (two levels).
+  const Case s = setup(generate_surface({2, 40}), 2);
+  std::vector<Loop> loops;
+  for (const auto& L : s.init.loops) loops.push_back({L.vertices, L.weight});
+  FoliateOptions off, on;
+  off.diffusion.tolerance = on.diffusion.tolerance = 1e-10;
+  off.coarse_to_fine = false;
+  const FoliateResult a = foliate(s.L.mesh, s.L.report, loops, off);
+  const FoliateResult b = foliate(s.L.mesh, s.L.report, loops, on);
+  EXPECT_EQ(a.coarse_levels, 0);
+  EXPECT_GE(b.coarse_levels, 2);
+  for (const FoliateResult* r : {&a, &b}) {
+    ASSERT_TRUE(r->diffusion.converged);
+    const Classification& k = r->intrinsic ? r->working_singularities : r->singularities;
+    EXPECT_TRUE(k.poles.empty());
+    EXPECT_EQ(k.invalid_faces, 0);
+    int zeros = 0;
+    for (const auto& z : k.zeros) zeros += z.index;
+    EXPECT_EQ(zeros, -4);
+  }
+  EXPECT_NEAR(b.diffusion.energy, a.diffusion.energy, 1e-8 * a.diffusion.energy);
+  double diff = 0.0;
+  for (size_t e = 0; e < a.diffusion.values.size(); ++e)
+    diff = std::max(diff, std::abs(a.diffusion.values[e] - b.diffusion.values[e]) / 1.5);
+  EXPECT_LT(diff, 1e-6);
+  EXPECT_LT(b.diffusion.solves, a.diffusion.solves);
+  // subdivision only: this mesh is no split, so no coarse start.
+  FoliateOptions sub = on;
+  sub.coarse_intrinsic = false;
+  sub.diffusion.tolerance = 1e-6;
+  EXPECT_EQ(foliate(s.L.mesh, s.L.report, loops, sub).coarse_levels, 0);
+}
+
+TEST(Coarsening, RefusesMismatchedSizes) {
+  const TriMesh mesh = generate_surface({1, 8});
+  const Connectivity c = build_connectivity(mesh);
+  EXPECT_NE(test::error_of([&] { coarsen_intrinsic(c, std::vector<double>(3, 1.0), {}); }).find("lengths"),
+            std::string::npos);
+  EXPECT_NE(test::error_of([&] {
+              coarsen_intrinsic(c, edge_lengths(mesh, c), {std::vector<double>(2, 0.0)});
+            }).find("function"),
+            std::string::npos);
+  // Too small to coarsen: no level.
+  EXPECT_TRUE(coarsen_intrinsic(c, edge_lengths(mesh, c), {}).levels.empty());
+}
