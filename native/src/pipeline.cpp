@@ -54,8 +54,8 @@ DiffusionOptions coarse_options(const FoliateOptions& opts) {
   // No pole repair on a coarse mesh: its disk keeps the class only where the pole and the zero
   // lie on one leaf, which it cannot always tell (pole_repair.h), and coarse meshes leave stuck
   // poles more often.  On genus 4 (generate_surface({4, 30})) a coarse repair took the fine run
-  // to an energy 9e-4 below the one both solvers reach from F(0).  A coarse run that keeps a
-  // pole is not used (docs/algorithm-notes.md Sec. 14).
+  // to an energy 9e-4 below the one both solvers reach from F(0).  A stuck pole is left to the
+  // next finer level's stages 1 and 2 instead (docs/algorithm-notes.md Sec. 14).
   d.fast.pole_repair_passes = 0;
   d.loop_odd_edges.clear();
   d.class_reference.clear();
@@ -125,10 +125,10 @@ std::vector<double> soup_lengths(const MeshSoup& soup, const Connectivity& conn)
 // split (coarsening.h).  The loops' crossing counts and F(0) are carried down the coarsening
 // (exactly: the removal rule keeps their class); the coarsest level diffuses from its F(0),
 // each finer one from the level below's foliation, prolonged (start_options).  A level whose
-// run misses the requested stopping rule or keeps a pole is dropped, and the next finer level
-// starts from its own F(0).  Empty if the mesh does not coarsen or the finest coarse level was
-// dropped.  The result lives on conn's edges and can show carried pole-zero pairs
-// (start_options).
+// run misses the requested stopping rule is dropped, and the next finer level starts from its
+// own F(0).  Empty if the mesh does not coarsen or the finest coarse level was dropped.  The
+// result lives on conn's edges and can show poles: pairs carried across flips, or one the coarse
+// run left stuck (start_options; foliate_on redoes a run that still ends with one from F(0)).
 std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<double>& length,
                                     const std::vector<std::vector<int>>& curves, const std::vector<double>& weights,
                                     const FoliateOptions& opts, double wmax, double tau, int& levels) {
@@ -138,7 +138,14 @@ std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<
     for (int e : curves[i]) functions[0][e] += weights[i], functions[1 + i][e] += 1.0;
   CoarseningOptions co;
   co.min_vertices = kMinCoarseVertices;
-  const Coarsening cz = coarsen_intrinsic(conn, length, functions, co);
+  Coarsening cz;
+  try {
+    cz = coarsen_intrinsic(conn, length, functions, co);
+  } catch (const InvalidInput&) {  // a face too thin for its lengths: no start, F(0) as before
+    return {};
+  } catch (const SolverError&) {
+    return {};
+  }
   const int K = static_cast<int>(cz.levels.size());
   if (K == 0) return {};
   const DiffusionOptions base = coarse_options(opts);
@@ -151,14 +158,16 @@ std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<
     std::vector<double> alpha = cotan_weights_from_lengths(L.conn, L.length);
     int clamped = 0;
     clamp_weights(alpha, opts.min_weight_ratio, clamped);
-    if (!F.empty() && !start_options(L.conn, F, tau, d)) F.clear();
+    if (!F.empty() && !start_options(L.conn, F, tau, d)) F.clear(), used = 0;
     if (!F.empty()) {
       d.class_reference = L.functions[0];
       d.tolerance *= kStartTolerance;
     }
     const DiffusionResult r = diffuse(L.conn, alpha, F.empty() ? L.functions[0] : std::move(F), wmax, d);
-    const Classification kc = classify(L.conn, r.values, tau);
-    if (!meets_requested_rule(r, opts.diffusion.tolerance) || !kc.poles.empty() || kc.invalid_faces > 0) {
+    // A run that keeps a stuck pole is still a foliation of the class (no repair was made), and
+    // the next finer level leads the pole away in its stages 1 and 2 (start_options): gen:3:33
+    // with the benchmark's loop, 3 solves on the input mesh against 70.
+    if (!meets_requested_rule(r, opts.diffusion.tolerance) || classify(L.conn, r.values, tau).invalid_faces > 0) {
       F.clear();  // the next finer level starts from its own F(0)
       used = 0;
       continue;
@@ -204,7 +213,7 @@ std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn,
   clamp_weights(alpha, opts.min_weight_ratio, clamped);
   int sub = 0;
   std::vector<double> start = coarse_start(level->coarse, cc, curves_c, weights, opts, wmax, tau, sub);
-  if (!start.empty() && !start_options(cc, start, tau, d)) start.clear();
+  if (!start.empty() && !start_options(cc, start, tau, d)) start.clear(), sub = 0;
   if (!start.empty()) {
     d.class_reference = F0c;
     d.tolerance *= kStartTolerance;
@@ -338,12 +347,20 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
   DiffusionOptions dopts = opts.diffusion;
   dopts.loop_odd_edges = r.loop_odd_edges;
   DiffusionOptions s = dopts;
+  bool from_start = !start.empty();
   // Flips can show a pole where there was none (start_options).
-  bool from_start = !start.empty() && start_options(*work, start, r.tau, s);
+  if (from_start && !start_options(*work, start, r.tau, s)) {
+    from_start = false;
+    r.coarse_levels = 0;
+    r.coarse_redone = true;
+  }
   if (from_start) {
     s.class_reference = init.values;
     s.tolerance *= kStartTolerance;
     s.fast.fallback = false;  // a failed run from the start is redone from F(0) below, as before
+    // No pole repair from a coarse start either (coarse_options): a pole it leaves stuck is
+    // redone from F(0), where the repair runs as before.
+    s.fast.pole_repair_passes = 0;
     r.diffusion = diffuse(*work, r.alpha, std::move(start), wmax, s);
     if (meets_requested_rule(r.diffusion, opts.diffusion.tolerance) &&
         classify(*work, r.diffusion.values, r.tau).poles.empty()) {
@@ -351,7 +368,7 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     } else {
       from_start = false;
       r.coarse_levels = 0;
-      r.warnings.push_back("the run from the coarse mesh's foliation did not finish pole-free; it was redone from F(0)");
+      r.coarse_redone = true;
     }
   }
   if (!from_start) r.diffusion = diffuse(*work, r.alpha, std::move(init.values), wmax, dopts);

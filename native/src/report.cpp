@@ -56,6 +56,7 @@ nlohmann::json foliate_report_json(const TriMesh& mesh, const MeshReport& report
                         {"pole_repairs", d.pole_repairs},
                         {"local_rounds", d.local_rounds},
                         {"coarse_levels", r.coarse_levels},
+                        {"coarse_redone", r.coarse_redone},
                         {"triangulation", r.intrinsic ? "intrinsic-delaunay" : "input"},
                         {"input_non_delaunay_edges", r.input_non_delaunay_edges},
                         {"intrinsic_flips", r.working.flips.size()},

@@ -38,13 +38,9 @@ void check_system(const LoadedMesh& m, AutoLoopMode mode, bool diffuse, const st
   FoliateOptions fo;
   fo.diffusion.tolerance = 1e-5;
   const auto r = foliate(m.mesh, m.report, loops, fo);
-  // The singularities of the foliation the diffusion computed: on the intrinsic triangulation
-  // if it ran there (values carried back onto a non-Delaunay input can show a pole beside a
-  // zero that the map does not have, pipeline.h; sculpt_6k's handles from the coarse start).
-  const Classification& k = r.intrinsic && !r.working.flips.empty() ? r.working_singularities : r.singularities;
   int zero_index = 0;
-  for (const auto& z : k.zeros) zero_index += z.index;
-  EXPECT_TRUE(k.poles.empty()) << name << ": " << k.poles.size() << " poles";
+  for (const auto& z : r.singularities.zeros) zero_index += z.index;
+  EXPECT_TRUE(r.singularities.poles.empty()) << name << ": " << r.singularities.poles.size() << " poles";
   EXPECT_EQ(zero_index, 4 - 4 * g) << name;
   EXPECT_TRUE(r.diffusion.converged) << name;
 }

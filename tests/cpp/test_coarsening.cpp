@@ -61,13 +61,18 @@ TEST(Coarsening, LevelsAreClosedTriangulationsCarryingTheLoopsExactly) {
       EXPECT_TRUE(a < b + d && b < a + d && d < a + b) << "face " << f;
     }
     for (int e = 0; e < c.n_edges; ++e) EXPECT_NE(c.edge_faces[e][0], c.edge_faces[e][1]);
-    // F(0) and every loop's counts: valid, whole numbers, the index sum 4 - 4g.
+    // F(0) and every loop's counts: valid, whole numbers; each loop's class-test measure (the
+    // shortest closed edge path crossing it an odd number of times) is its weight on F(0), as on
+    // the fine mesh, and 1 on its own counts.
     for (size_t i = 0; i < L.functions.size(); ++i) {
-      const Classification k = classify(c, L.functions[i], 1e-9);
-      EXPECT_EQ(k.invalid_faces, 0) << "function " << i;
-      EXPECT_EQ(k.index_sum, -4);
-      if (i > 0)
-        for (double x : L.functions[i]) EXPECT_EQ(x, std::round(x));
+      EXPECT_EQ(classify(c, L.functions[i], 1e-9).invalid_faces, 0) << "function " << i;
+      if (i == 0) continue;
+      for (double x : L.functions[i]) EXPECT_EQ(x, std::round(x));
+      std::vector<int> odd;
+      for (int e = 0; e < c.n_edges; ++e)
+        if (std::llround(L.functions[i][e]) % 2 != 0) odd.push_back(e);
+      EXPECT_NEAR(odd_path_measure(c, L.functions[0], odd), s.init.loops[i - 1].weight, 1e-12) << "loop " << i;
+      EXPECT_NEAR(odd_path_measure(c, L.functions[i], odd), 1.0, 1e-12) << "loop " << i;
     }
     // F(0) is the weighted sum of the loops' counts, as on the fine mesh.
     for (int e = 0; e < c.n_edges; ++e)
@@ -134,13 +139,9 @@ TEST(Coarsening, OnATorusTheStartAndTheRoundTripGiveTheLinearSolve) {
   const double tau = 1e-10 * w;
   std::vector<double> F = cz.levels.back().functions.back();
   for (int k = 1; k >= 0; --k) {
-    const Classification q = classify(cz.levels[k].conn, cz.levels[k].functions.back(), tau);
-    EXPECT_EQ(q.invalid_faces, 0);
-    EXPECT_EQ(q.index_sum, 0);
+    EXPECT_EQ(classify(cz.levels[k].conn, cz.levels[k].functions.back(), tau).invalid_faces, 0);
     F = prolong_intrinsic(cz, k, F, tau);
-    const Classification p = classify(k > 0 ? cz.levels[k - 1].conn : r.conn, F, tau);
-    EXPECT_EQ(p.invalid_faces, 0) << "level " << k - 1;
-    EXPECT_EQ(p.index_sum, 0);
+    EXPECT_EQ(classify(k > 0 ? cz.levels[k - 1].conn : r.conn, F, tau).invalid_faces, 0) << "level " << k - 1;
   }
   DiffusionOptions d = o.diffusion;
   d.class_reference = r.initial;
@@ -179,11 +180,52 @@ TEST(Coarsening, StartFromTheCoarseLevelsReachesTheSameHarmonicFoliation) {
     diff = std::max(diff, std::abs(a.diffusion.values[e] - b.diffusion.values[e]) / 1.5);
   EXPECT_LT(diff, 1e-6);
   EXPECT_LT(b.diffusion.solves, a.diffusion.solves);
+  EXPECT_EQ(b.diffusion.pole_repairs, 0);  // never from a coarse start
   // subdivision only: this mesh is no split, so no coarse start.
   FoliateOptions sub = on;
   sub.coarse_intrinsic = false;
   sub.diffusion.tolerance = 1e-6;
   EXPECT_EQ(foliate(s.L.mesh, s.L.report, loops, sub).coarse_levels, 0);
+}
+
+TEST(Coarsening, ProlongedRandomFoliationsAreValid) {
+  // Random valid foliations on the coarsest level (distances between random points: generic
+  // values, many zero faces): every face of every finer level is valid after prolongation, the
+  // insertion formula in zero faces and closed ones and the flip undo alike.
+  const Case s = setup(generate_surface({3, 24}), 3);
+  const Coarsening cz = coarsen_intrinsic(s.c, edge_lengths(s.L.mesh, s.c), s.functions);
+  ASSERT_GE(cz.levels.size(), 1u);
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 3; ++trial) {
+    const int K = static_cast<int>(cz.levels.size());
+    std::vector<double> F = test::random_metric_foliation(cz.levels[K - 1].conn, rng);
+    int zero_faces = 0;
+    for (const auto& z : classify(cz.levels[K - 1].conn, F, 1e-12).zeros) zero_faces += z.is_face ? 1 : 0;
+    EXPECT_GT(zero_faces, 0);
+    for (int k = K - 1; k >= 0; --k) {
+      F = prolong_intrinsic(cz, k, F, 1e-12);
+      const Connectivity& c = k > 0 ? cz.levels[k - 1].conn : s.c;
+      EXPECT_EQ(classify(c, F, 1e-9).invalid_faces, 0) << "trial " << trial << ", level " << k - 1;
+    }
+  }
+}
+
+TEST(Coarsening, AStartThatEndsWithAPoleIsRedoneFromF0) {
+  // Genus 4, its automatic handle loops: a coarse level leaves a pole stuck, the fine run from
+  // the start cannot lead it away without the pole repair (which a coarse start never makes:
+  // docs/algorithm-notes.md Sec. 14), so it is redone from F(0) and ends exactly where F(0) does.
+  const auto L = test::load_tri_mesh(generate_surface({4, 30}));
+  const auto loops = automatic_loops(L.mesh, build_connectivity(L.mesh), 4, {});
+  FoliateOptions on, off;
+  off.coarse_to_fine = false;
+  const FoliateResult a = foliate(L.mesh, L.report, loops, on);
+  const FoliateResult b = foliate(L.mesh, L.report, loops, off);
+  ASSERT_TRUE(a.coarse_redone) << "the start no longer ends with a pole here: the test needs another case";
+  EXPECT_FALSE(b.coarse_redone);
+  EXPECT_EQ(a.warnings, b.warnings);  // a redone start is no warning: the result is F(0)'s
+  EXPECT_EQ(a.coarse_levels, 0);
+  EXPECT_EQ(a.diffusion.values, b.diffusion.values);
+  EXPECT_EQ(a.diffusion.energy, b.diffusion.energy);
 }
 
 TEST(Coarsening, RefusesMismatchedSizes) {

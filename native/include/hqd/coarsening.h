@@ -15,19 +15,23 @@
 // - Removing a valence-3 vertex v keeps a measured foliation (and a curve's normal coordinates)
 //   exactly when at least two of v's three corners are tight.  In the merged triangle, the arcs
 //   that turned around v in a face whose v-corner is not the smallest would come back to the
-//   side they entered by (x_i - min(x_j, x_k) of them, for v-corner widths x); no such arc
+//   side they entered by (x_mid - x_min of them, for v-corner widths x_min <= x_mid); no such arc
 //   exists when the two smallest widths are equal, and none circles v when they are 0.
 //   (Checking only that the merged triangle's values satisfy the triangle inequalities is not
 //   enough: a triangle can hold arcs that return to one side and still satisfy them.)  Vertices
-//   that fail the rule, for any of the carried functions, are kept.
+//   that fail the rule, for any of the carried functions, are kept.  (With widths x_min <= x_mid
+//   <= x_max, the innermost arcs close into x_min circles around v and x_mid - x_min arcs go back
+//   to the rim they came from.)
 // - Going back, a removed vertex p is put back inside its merged triangle ABC with corner
 //   widths w, on a leaf of the triangle's foliation: in a closed triangle (a tight corner T
 //   between X and Y) at the value u_p of the linear interpolation of the local primitive
 //   (u_X = 0, u_T = w_X, u_Y = w_X + w_Y) at the point where p was; in a zero face, halfway into
 //   the family of its widest corner.  With p at depth s in the family of corner X,
 //       F(pX) = s,   F(pY) = w_X - s + w_Y,   F(pZ) = w_X - s + w_Z;
-//   p is a regular vertex (two tight corners), every new face is valid, every other vertex keeps
-//   its index and the class is the coarse one (p was put on the foliation, not moved across it).
+//   p is a regular vertex (two tight corners; unless the triangle is (0, 0, 0), where p's spokes
+//   are all 0 and it reads as index +2, or p lands on the leaf through a corner), every new face
+//   is valid, every other vertex keeps its index and the class is the coarse one (p was put on
+//   the foliation, not moved across it).
 //   The flips are then undone in reverse order, with the same formula.
 //
 // In:  a closed manifold triangulation, edge lengths satisfying every triangle inequality, and
@@ -73,7 +77,7 @@ struct Coarsening {
   int fine_edges = 0;
   std::vector<CoarseningOp> ops;
   std::vector<CoarseLevel> levels;  ///< coarser and coarser; empty if the mesh would not coarsen
-  int kept_by_class = 0;            ///< valence-3 vertices kept because the removal rule failed
+  int kept_by_class = 0;            ///< removals refused by the rule (attempts: a vertex counts once per pass)
 };
 
 /// Coarsens `fine` (deterministic).  `functions` are #E edge functions, each valid on every face.

@@ -29,11 +29,12 @@
 // (docs/benchmarks.md, "Coarse to fine").  Any other mesh (and the coarsest split mesh) is
 // coarsened intrinsically instead (`coarse_intrinsic`; coarsening.h): edge flips and
 // valence-3 vertex removals that carry F(0) and each loop's crossings exactly, levels of a
-// quarter of the vertices down to 200, each diffused from the one below, prolonged back; the
-// coarse runs make no pole repair, and one that keeps a pole is not used.  Values carried across
-// flips can show pole-zero pairs on one leaf, so a start with poles runs stages 1 and 2 within
-// 6 rings of them (DiffusionOptions::start_region) instead of being refused
-// (tests/cpp/test_coarsening.cpp).  The start is computed once per call (Auto's clamped redo
+// quarter of the vertices down to 200, each diffused from the one below, prolonged back.  Values
+// carried across flips can show pole-zero pairs on one leaf, and a coarse run can leave a pole
+// stuck, so a start with poles runs stages 1 and 2 within 6 rings of them
+// (DiffusionOptions::start_region).  No run from a coarse start makes a pole repair (its disk can
+// change the class where it cannot tell leaves apart, pole_repair.h): one that ends with a pole
+// is redone from F(0) as before (tests/cpp/test_coarsening.cpp, docs/algorithm-notes.md Sec. 14).  The start is computed once per call (Auto's clamped redo
 // reuses it).  `coarse_levels` reports it.
 // `Triangulation::Auto` (the default) is IntrinsicDelaunay; when its diffusion leaves poles it
 // is redone as Clamp, and the clamped run is returned if it has no pole, or if only its poles
@@ -98,6 +99,10 @@ struct FoliateResult {
   Classification singularities;      ///< of the final foliation on the input mesh
   double tau = 0.0;                  ///< absolute tight/zero tolerance used
   int coarse_levels = 0;             ///< coarse meshes solved for the start (coarse_to_fine)
+  /// A coarse start was made but its run ended with a pole (or the start was not valid on the
+  /// working triangulation), so the diffusion was redone from F(0): the result is the run from
+  /// F(0), and only the time spent on the start is lost (not a warning).
+  bool coarse_redone = false;
   double seconds_total = 0.0;
   std::vector<std::string> warnings;
 };
