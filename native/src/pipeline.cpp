@@ -81,6 +81,8 @@ DiffusionOptions coarse_options(const FoliateOptions& opts) {
 // but it keeps the class only where the pair lies on one leaf, which it cannot always tell:
 // docs/algorithm-notes.md Sec. 14.)
 constexpr int kStartPoleRings = 6;
+constexpr int kStartRounds = 20;
+constexpr int kMaxPassedPoles = 4;
 bool start_options(const Connectivity& c, const std::vector<double>& F, double tau, DiffusionOptions& d) {
   const Classification k = classify(c, F, tau);
   if (k.invalid_faces > 0) return false;
@@ -164,10 +166,14 @@ std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<
       d.tolerance *= kStartTolerance;
     }
     const DiffusionResult r = diffuse(L.conn, alpha, F.empty() ? L.functions[0] : std::move(F), wmax, d);
-    // A run that keeps a stuck pole is still a foliation of the class (no repair was made), and
-    // the next finer level leads the pole away in its stages 1 and 2 (start_options): gen:3:33
-    // with the benchmark's loop, 3 solves on the input mesh against 70.
-    if (!meets_requested_rule(r, opts.diffusion.tolerance) || classify(L.conn, r.values, tau).invalid_faces > 0) {
+    // A run that keeps a stuck pole or two is still a foliation of the class (no repair was
+    // made), and the next finer level leads them away in its stages 1 and 2 (start_options):
+    // gen:3:33 with the benchmark's loop, 3 solves on the input mesh against 70.  More than
+    // kMaxPassedPoles make a poor start (wheel_28k: 11 and 21 on two levels, 9.6 s of stages 1
+    // and 2 on the input mesh, then redone from F(0)).
+    const Classification kc = classify(L.conn, r.values, tau);
+    if (!meets_requested_rule(r, opts.diffusion.tolerance) || kc.invalid_faces > 0 ||
+        static_cast<int>(kc.poles.size()) > kMaxPassedPoles) {
       F.clear();  // the next finer level starts from its own F(0)
       used = 0;
       continue;
@@ -361,6 +367,10 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     // No pole repair from a coarse start either (coarse_options): a pole it leaves stuck is
     // redone from F(0), where the repair runs as before.
     s.fast.pole_repair_passes = 0;
+    // From a start the rounds are few (0 to 5 on the meshes measured); a run still going after
+    // kStartRounds is one that will not finish pole-free, and is cut short (wheel_28k: 12 s lost
+    // to it without the cap).
+    s.fast.max_rounds = std::min(s.fast.max_rounds, kStartRounds);
     r.diffusion = diffuse(*work, r.alpha, std::move(start), wmax, s);
     if (meets_requested_rule(r.diffusion, opts.diffusion.tolerance) &&
         classify(*work, r.diffusion.values, r.tau).poles.empty()) {
