@@ -51,7 +51,9 @@
 //      and once the rounds are used up (step 3 is then the plain Whitehead finish alone) only
 //      while each pass ends with fewer poles than the one before.
 // With `DiffusionOptions::pole_free_start` (F0 is a pole-free foliation of the class, e.g. a
-// coarse-to-fine start, subdivision.h) steps 1 and 2 are skipped.
+// coarse-to-fine start, subdivision.h) steps 1 and 2 are skipped; with
+// `DiffusionOptions::start_region` (a start whose poles are known, coarsening.h) they move only
+// the vertices it flags, every other vertex counting as visited.
 // Every step lowers the energy and keeps F valid; zeros move only by Whitehead moves and by the
 // disks of step 4.
 // docs/benchmarks.md measures it against the Whitehead solver.
