@@ -134,6 +134,18 @@ def test_coarse_to_fine_is_the_same_foliation_and_can_be_turned_off():
         hqd.parameterize(V, F, coarse_to_fine="yes")
 
 
+def test_coarse_to_fine_subdivision_keeps_only_the_split_route():
+    """make_torus(75, 33) is no split: the default coarsens it intrinsically, 'subdivision' does not,
+    and on a torus both reach the one harmonic foliation of the class."""
+    V, F = hqd.make_torus(75, 33)
+    a = hqd.parameterize(V, F, tolerance=1e-10)
+    b = hqd.parameterize(V, F, tolerance=1e-10, coarse_to_fine="subdivision")
+    assert a.report["foliation"]["coarse_levels"] >= 1 and b.report["foliation"]["coarse_levels"] == 0
+    assert a.report["foliation"]["coarse_redone"] is False
+    assert a.report["foliation"]["energy"] == pytest.approx(b.report["foliation"]["energy"], rel=1e-8)
+    assert np.abs(a.edge_values - b.edge_values).max() < 1e-6 * b.edge_values.max()
+
+
 def test_uncut_edges_stay_off_the_seam():
     """Diagonals a caller added (here: every other edge of a torus grid's quads) are not cut."""
     V, F = hqd.make_torus(24, 10)
