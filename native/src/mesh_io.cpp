@@ -23,7 +23,6 @@
 #include <sstream>
 #include <map>
 #include <numeric>
-#include <unordered_map>
 
 namespace hqd {
 namespace {
@@ -531,42 +530,54 @@ MeshReport check_soup(const MeshSoup& soup) {
   }
   for (int v = 0; v < nv; ++v) r.unreferenced_vertices += referenced[v] ? 0 : 1;
 
-  // Undirected edges with their faces and directions.
-  struct EdgeUse {
-    std::vector<int> faces;
-    int forward = 0, backward = 0;  // uses as (lo -> hi) and (hi -> lo)
+  // Undirected edges with their faces and directions: every good face's sides, sorted by edge
+  // (then face, the order they were met in); a run of one key is one edge.
+  struct Side {
+    long long key;
+    int face;
+    bool forward;  // used as (lo -> hi)
   };
-  std::unordered_map<long long, EdgeUse> edges;
-  edges.reserve(static_cast<size_t>(r.faces) * 2);
   auto key = [nv](int a, int b) { return static_cast<long long>(std::min(a, b)) * nv + std::max(a, b); };
+  std::vector<Side> sides;
+  sides.reserve(static_cast<size_t>(r.faces) * 3);
   for (int f = 0; f < r.faces; ++f) {
     if (!good[f]) continue;
     const auto& t = soup.triangles[f];
-    for (int i = 0; i < 3; ++i) {
-      const int a = t[i], b = t[(i + 1) % 3];
-      auto& use = edges[key(a, b)];
-      use.faces.push_back(f);
-      (a < b ? use.forward : use.backward)++;
-    }
+    for (int i = 0; i < 3; ++i) sides.push_back({key(t[i], t[(i + 1) % 3]), f, t[i] < t[(i + 1) % 3]});
   }
-  r.edges = static_cast<int>(edges.size());
+  std::sort(sides.begin(), sides.end(),
+            [](const Side& x, const Side& y) { return x.key != y.key ? x.key < y.key : x.face < y.face; });
+  std::vector<long long> edge_key;
+  std::vector<int> edge_begin;
+  for (size_t i = 0; i < sides.size(); ++i)
+    if (i == 0 || sides[i].key != sides[i - 1].key) edge_key.push_back(sides[i].key), edge_begin.push_back(static_cast<int>(i));
+  edge_begin.push_back(static_cast<int>(sides.size()));
+  r.edges = static_cast<int>(edge_key.size());
+  auto faces_at = [&](long long k) {  // how many good faces use the edge with key k
+    const auto it = std::lower_bound(edge_key.begin(), edge_key.end(), k);
+    if (it == edge_key.end() || *it != k) return 0;
+    const size_t e = static_cast<size_t>(it - edge_key.begin());
+    return edge_begin[e + 1] - edge_begin[e];
+  };
 
   detail::DisjointSets boundary_sets(nv);
   std::vector<char> on_boundary(nv, 0);
-  for (const auto& [k, use] : edges) {
+  for (size_t e = 0; e < edge_key.size(); ++e) {
+    const long long k = edge_key[e];
     const int a = static_cast<int>(k / nv), b = static_cast<int>(k % nv);
-    if (use.faces.size() == 1) {
+    const int first = edge_begin[e], uses = edge_begin[e + 1] - first;
+    if (uses == 1) {
       ++r.boundary_edges;
       boundary_sets.unite(a, b);
       on_boundary[a] = on_boundary[b] = 1;
-    } else if (use.faces.size() > 2) {
+    } else if (uses > 2) {
       ++r.non_manifold_edges;
     } else {
-      if (use.forward != 1 || use.backward != 1) ++r.inconsistent_edges;
+      if (sides[first].forward == sides[first + 1].forward) ++r.inconsistent_edges;
       // Delaunay test: the two angles opposite the edge sum to at most pi.
       double cot_sum = 0.0;
-      for (int f : use.faces) {
-        const auto& t = soup.triangles[f];
+      for (int i = first; i < first + 2; ++i) {
+        const auto& t = soup.triangles[sides[i].face];
         int c = t[0] + t[1] + t[2] - a - b;
         const auto u = sub(soup.points[a], soup.points[c]), w = sub(soup.points[b], soup.points[c]);
         const auto n = cross(u, w);
@@ -575,6 +586,7 @@ MeshReport check_soup(const MeshSoup& soup) {
       if (cot_sum < -1e-12) ++r.non_delaunay_edges;
     }
   }
+  std::vector<Side>().swap(sides);
   {
     std::vector<char> seen(nv, 0);
     for (int v = 0; v < nv; ++v)
@@ -603,26 +615,32 @@ MeshReport check_soup(const MeshSoup& soup) {
   }
 
   // Vertex manifoldness: the faces around a vertex, joined across manifold edges at it, form one fan.
-  std::vector<std::vector<int>> vertex_faces(nv);
+  std::vector<int> vf_begin(nv + 1, 0), vf;
   for (int f = 0; f < r.faces; ++f)
     if (good[f])
-      for (int i : soup.triangles[f]) vertex_faces[i].push_back(f);
+      for (int i : soup.triangles[f]) ++vf_begin[i + 1];
+  for (int v = 0; v < nv; ++v) vf_begin[v + 1] += vf_begin[v];
+  vf.resize(vf_begin[nv]);
+  {
+    std::vector<int> fill(vf_begin.begin(), vf_begin.end() - 1);
+    for (int f = 0; f < r.faces; ++f)
+      if (good[f])
+        for (int i : soup.triangles[f]) vf[fill[i]++] = f;
+  }
+  std::vector<std::pair<int, int>> at_other;  // (other endpoint, local face index) of manifold edges
   for (int v = 0; v < nv; ++v) {
-    const auto& fs = vertex_faces[v];
-    if (fs.size() < 2) continue;
-    detail::DisjointSets fan(static_cast<int>(fs.size()));
-    std::map<int, int> first_at_other;  // other endpoint -> local face index
-    for (size_t i = 0; i < fs.size(); ++i) {
-      for (int o : soup.triangles[fs[i]]) {
-        if (o == v) continue;
-        const auto& use = edges[key(v, o)];
-        if (use.faces.size() != 2) continue;
-        auto [it, inserted] = first_at_other.emplace(o, static_cast<int>(i));
-        if (!inserted) fan.unite(it->second, static_cast<int>(i));
-      }
-    }
+    const int b = vf_begin[v], n = vf_begin[v + 1] - b;
+    if (n < 2) continue;
+    detail::DisjointSets fan(n);
+    at_other.clear();
+    for (int i = 0; i < n; ++i)
+      for (int o : soup.triangles[vf[b + i]])
+        if (o != v && faces_at(key(v, o)) == 2) at_other.push_back({o, i});
+    std::sort(at_other.begin(), at_other.end());
+    for (size_t k = 1; k < at_other.size(); ++k)
+      if (at_other[k].first == at_other[k - 1].first) fan.unite(at_other[k - 1].second, at_other[k].second);
     int fans = 0;
-    for (size_t i = 0; i < fs.size(); ++i) fans += fan.find(static_cast<int>(i)) == static_cast<int>(i);
+    for (int i = 0; i < n; ++i) fans += fan.find(i) == i;
     if (fans > 1) ++r.non_manifold_vertices;
   }
 
