@@ -47,6 +47,7 @@ struct State {
   int apex(int h) const { return fv[h / 3][(h % 3 + 2) % 3]; }
 
   bool adjacent(int a, int b) const {
+    if (valence[b] < valence[a]) std::swap(a, b);  // walk around the smaller star
     const int h0 = out_he[a];
     int h = h0;
     do {
@@ -82,7 +83,7 @@ struct State {
   double flip_length(int e) const {
     const int h = edge_he[e], t = twin[h];
     const int a = from(h), b = to(h), c = apex(h), d = apex(t);
-    if (c == d || valence[a] <= 3 || valence[b] <= 3 || adjacent(c, d)) return -1.0;
+    if (c == d || valence[a] <= 3 || valence[b] <= 3) return -1.0;
     const double L = len[e];
     const double lbc = len[fe[h / 3][(h % 3 + 1) % 3]], lca = len[fe[h / 3][(h % 3 + 2) % 3]];
     const double lad = len[fe[t / 3][(t % 3 + 1) % 3]], ldb = len[fe[t / 3][(t % 3 + 2) % 3]];
@@ -91,6 +92,7 @@ struct State {
     if (!(cy > 0.0 && dy < 0.0)) return -1.0;
     const double x = cx + (dx - cx) * cy / (cy - dy);  // where cd crosses ab
     if (!(x > kFlipMargin * L && x < (1.0 - kFlipMargin) * L)) return -1.0;
+    if (adjacent(c, d)) return -1.0;  // last: the walk is the dearest test
     return std::hypot(cx - dx, cy - dy);
   }
 
