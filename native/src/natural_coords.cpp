@@ -824,20 +824,45 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
       if (column[fv] >= 0) out[column[fv]] -= co * M(i, j);
     }
   };
-  std::vector<Eigen::Triplet<double>> bt;
+  // B: each disk vertex's value as a combination of the free variables (columns), row by row.
+  std::vector<int> brow_begin(nd + 1, 0);
+  std::vector<std::pair<int, double>> brow;
+  brow.reserve(nd + nd / 8);
   for (int d = 0; d < nd; ++d) {
     std::map<int, double> row;
     expand(ex[d].root, ex[d].sigma, row);
     for (const auto& [a, co] : ex[d].arcs) expand(nd + a, co, row);
     for (const auto& [col, co] : row)
-      if (co != 0.0) bt.emplace_back(d, col, co);
+      if (co != 0.0) brow.push_back({col, co});
+    brow_begin[d + 1] = static_cast<int>(brow.size());
   }
-  Eigen::SparseMatrix<double> B(nd, n_cols);
-  B.setFromTriplets(bt.begin(), bt.end());
 
-  // Energy sum_t area_t |grad v - J grad u|^2 = v^T L v - 2 b^T v + const.
+  // The columns' elimination positions.  NaturalCoordsOptions::vertex_order: the columns in the
+  // order of their vertices there (a tripod vertex at its anchor's place, the arc offsets last),
+  // factorized as they come; else the identity, and METIS orders them.
+  std::vector<int> pos(n_cols);
+  std::iota(pos.begin(), pos.end(), 0);
+  const bool ordered = !vertex_order.empty();
+  if (ordered) {
+    std::vector<long long> key(n_cols, std::numeric_limits<long long>::max());
+    for (int var = 0; var < nd; ++var) {
+      if (column[var] < 0) continue;
+      int wv = disk.vertex_of[var];
+      if (wv >= static_cast<int>(vertex_order.size())) wv = w.anchor[wv];
+      if (wv >= 0 && wv < static_cast<int>(vertex_order.size())) key[column[var]] = vertex_order[wv];
+    }
+    std::vector<int> cols(n_cols);
+    std::iota(cols.begin(), cols.end(), 0);
+    std::stable_sort(cols.begin(), cols.end(), [&](int a, int b) { return key[a] < key[b]; });
+    for (int k = 0; k < n_cols; ++k) pos[cols[k]] = k;
+  }
+
+  // Energy sum_t area_t |grad v - J grad u|^2 = v^T L v - 2 b^T v + const, with v = B y: the
+  // reduced system (B^T L B) y = B^T b, assembled face by face straight into the columns'
+  // positions (lower triangle only, which is all the factorization reads).
   std::vector<Eigen::Triplet<double>> lt;
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(nd);
+  lt.reserve(static_cast<size_t>(c.n_faces) * 6 + static_cast<size_t>(c.n_faces) / 2);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n_cols);
   for (int f = 0; f < c.n_faces; ++f) {
     if (w.collapsed[f]) continue;  // its image is a segment: any energy there would fold its neighbours
     // In the face's own plane (flat_face): grad phi_i = J (p_{i+2} - p_{i+1}) / (2 A), J the +90
@@ -856,45 +881,39 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
     const double area = 0.5 * area2;
     for (int i = 0; i < 3; ++i) {
       const int di = disk.corner[f][i];
-      b[di] += area * (grad[i][0] * target[0] + grad[i][1] * target[1]);
-      for (int j = 0; j < 3; ++j)
-        lt.emplace_back(di, disk.corner[f][j], area * (grad[i][0] * grad[j][0] + grad[i][1] * grad[j][1]));
+      const double bi = area * (grad[i][0] * target[0] + grad[i][1] * target[1]);
+      for (int p = brow_begin[di]; p < brow_begin[di + 1]; ++p) rhs[pos[brow[p].first]] += brow[p].second * bi;
+      for (int j = 0; j < 3; ++j) {
+        const int dj = disk.corner[f][j];
+        const double lij = area * (grad[i][0] * grad[j][0] + grad[i][1] * grad[j][1]);
+        for (int p = brow_begin[di]; p < brow_begin[di + 1]; ++p)
+          for (int q = brow_begin[dj]; q < brow_begin[dj + 1]; ++q) {
+            const int r = pos[brow[p].first], k = pos[brow[q].first];
+            if (r >= k) lt.emplace_back(r, k, brow[p].second * brow[q].second * lij);
+          }
+      }
     }
   }
-  Eigen::SparseMatrix<double> L(nd, nd);
-  L.setFromTriplets(lt.begin(), lt.end());
-  const Eigen::SparseMatrix<double> Bt = B.transpose();
-  const Eigen::SparseMatrix<double> A = Bt * L * B;
-  const Eigen::VectorXd rhs = Bt * b;
+  Eigen::SparseMatrix<double> A(n_cols, n_cols);
+  A.setFromTriplets(lt.begin(), lt.end());
+  std::vector<Eigen::Triplet<double>>().swap(lt);
   Eigen::VectorXd y;
-  if (!vertex_order.empty()) {
-    // NaturalCoordsOptions::vertex_order: the columns in the order of their vertices there (a
-    // tripod vertex at its anchor's place, the arc offsets last), factorized as they come.
-    std::vector<long long> key(n_cols, std::numeric_limits<long long>::max());
-    for (int var = 0; var < nd; ++var) {
-      if (column[var] < 0) continue;
-      int wv = disk.vertex_of[var];
-      if (wv >= static_cast<int>(vertex_order.size())) wv = w.anchor[wv];
-      if (wv >= 0 && wv < static_cast<int>(vertex_order.size())) key[column[var]] = vertex_order[wv];
-    }
-    std::vector<int> cols(n_cols);
-    for (int k = 0; k < n_cols; ++k) cols[k] = k;
-    std::stable_sort(cols.begin(), cols.end(), [&](int a, int b) { return key[a] < key[b]; });
-    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P(n_cols);
-    for (int k = 0; k < n_cols; ++k) P.indices()[cols[k]] = k;
-    const Eigen::SparseMatrix<double> Ap = P * A * P.transpose();
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(Ap);
+  if (ordered) {
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(A);
     if (ldlt.info() != Eigen::Success) throw SolverError("v solve: factorisation failed");
-    const Eigen::VectorXd yp = ldlt.solve(P * rhs);
+    const Eigen::VectorXd yp = ldlt.solve(rhs);
     if (ldlt.info() != Eigen::Success || !yp.allFinite()) throw SolverError("v solve: the solution is not finite");
-    y = P.transpose() * yp;
+    y.resize(n_cols);
+    for (int k = 0; k < n_cols; ++k) y[k] = yp[pos[k]];
   } else {
     CutLaplacianLdlt ldlt(A);
     if (ldlt.info() != Eigen::Success) throw SolverError("v solve: factorisation failed");
     y = ldlt.solve(rhs);
     if (ldlt.info() != Eigen::Success || !y.allFinite()) throw SolverError("v solve: the solution is not finite");
   }
-  const Eigen::VectorXd v = B * y;
+  std::vector<double> v(nd, 0.0);
+  for (int d = 0; d < nd; ++d)
+    for (int p = brow_begin[d]; p < brow_begin[d + 1]; ++p) v[d] += brow[p].second * y[brow[p].first];
   // The arc offsets, read off the same parameterisation.
   for (int a = 0; a < na; ++a) {
     std::map<int, double> row;
@@ -903,7 +922,7 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
     for (const auto& [col, co] : row) cv += co * y[col];
     arcs[a].cv = cv;
   }
-  return std::vector<double>(v.data(), v.data() + nd);
+  return v;
 }
 
 // ---------------------------------------------------------------------------------------------
