@@ -30,10 +30,59 @@ using SpMat = Eigen::SparseMatrix<double>;
 // and only the values change between solves.  A vertex that does not move gets the identity row.
 // Patch solves (step_patch) assemble and factorize their own smaller system each time, in the
 // whole mesh's elimination order (with METIS; no ordering of their own).
+// The solves' matrix pattern: the vertex graph's lower triangle and the diagonal.
+SpMat solve_pattern(const Connectivity& c) {
+  const int n = c.n_vertices;
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(n + c.n_edges);
+  for (int v = 0; v < n; ++v) trip.emplace_back(v, v, 0.0);
+  for (int e = 0; e < c.n_edges; ++e) {
+    const int i = c.edge_vertices[e][0], j = c.edge_vertices[e][1];
+    if (i != j) trip.emplace_back(std::max(i, j), std::min(i, j), 0.0);
+  }
+  SpMat H(n, n);
+  H.setFromTriplets(trip.begin(), trip.end());
+  H.makeCompressed();
+  return H;
+}
+
+#ifdef HQD_HAVE_METIS
+// Nested dissection suits mesh Laplacians: on gen:2:70 (30k vertices) the factorizations
+// took 5.1 s against 11.7 s with AMD, same solves (docs/benchmarks.md).
+using WholeOrdering = Eigen::MetisOrdering<int>;
+#else
+using WholeOrdering = Eigen::AMDOrdering<int>;
+#endif
+using Permutation = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
+
+// SimplicialLDLT that can also take its ordering from outside (the same one it would compute:
+// WholeOrdering on the same pattern), so that the ordering can be made on another thread.
+class WholeLdlt : public Eigen::SimplicialLDLT<SpMat, Eigen::Lower, WholeOrdering> {
+ public:
+  // P.indices()[v]: v's position.  As analyzePattern(a) with that ordering.
+  void analyze_preordered(const SpMat& a, const Permutation& P) {
+    m_P = P;
+    m_Pinv = P.inverse();
+    CholMatrixType ap(a.rows(), a.cols());
+    ap.selfadjointView<Eigen::Upper>() = a.selfadjointView<Eigen::Lower>().twistedBy(m_P);
+    analyzePattern_preordered(ap, true);
+  }
+};
+
+bool is_permutation_of(const std::vector<int>& pos, int n) {
+  if (static_cast<int>(pos.size()) != n) return false;
+  std::vector<char> seen(n, 0);
+  for (int p : pos) {
+    if (p < 0 || p >= n || seen[p]) return false;
+    seen[p] = 1;
+  }
+  return true;
+}
+
 class Stepper {
  public:
   Stepper(const Connectivity& c, const std::vector<double>& alpha, double tau, FastFactorization factorization,
-          bool zero_spokes)
+          bool zero_spokes, const std::vector<int>& preset_order = {})
       : c_(c), alpha_(alpha), tau_(tau), n_(c.n_vertices), zero_spokes_(zero_spokes) {
 #ifdef HQD_HAVE_CHOLMOD
     cholmod_ = factorization == FastFactorization::Cholmod;
@@ -48,16 +97,7 @@ class Stepper {
         const int side = (c.edge_vertices[e][0] == v && epos_[e][0] < 0) ? 0 : 1;
         epos_[e][side] = k;
       }
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(n_ + c.n_edges);
-    for (int v = 0; v < n_; ++v) trip.emplace_back(v, v, 0.0);
-    for (int e = 0; e < c.n_edges; ++e) {
-      const int i = c.edge_vertices[e][0], j = c.edge_vertices[e][1];
-      if (i != j) trip.emplace_back(std::max(i, j), std::min(i, j), 0.0);
-    }
-    H_.resize(n_, n_);
-    H_.setFromTriplets(trip.begin(), trip.end());
-    H_.makeCompressed();
+    H_ = solve_pattern(c);
     auto slot = [&](int row, int col) {
       const int* inner = H_.innerIndexPtr();
       const int b = H_.outerIndexPtr()[col], e = H_.outerIndexPtr()[col + 1];
@@ -74,6 +114,10 @@ class Stepper {
 #ifdef HQD_HAVE_CHOLMOD
       llt_.analyzePattern(H_);
 #endif
+    } else if (is_permutation_of(preset_order, n_)) {
+      Permutation P(n_);
+      for (int v = 0; v < n_; ++v) P.indices()[v] = preset_order[v];
+      ldlt_.analyze_preordered(H_, P);
     } else {
       ldlt_.analyzePattern(H_);
     }
@@ -417,13 +461,7 @@ class Stepper {
   std::vector<std::array<int, 2>> epos_;
   SpMat H_;
   std::vector<int> diag_slot_, edge_slot_;
-#ifdef HQD_HAVE_METIS
-  // Nested dissection suits mesh Laplacians: on gen:2:70 (30k vertices) the factorizations
-  // took 5.1 s against 11.7 s with AMD, same solves (docs/benchmarks.md).
-  using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::MetisOrdering<int>>;
-#else
-  using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>>;
-#endif
+  using Ldlt = WholeLdlt;
 #ifdef HQD_HAVE_METIS
   // Patches come numbered in the whole mesh's nested-dissection order: no ordering of their own.
   using PatchLdlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>>;
@@ -491,6 +529,19 @@ std::vector<int> moving_patch(const Connectivity& c, const std::vector<double>& 
 
 }  // namespace
 
+std::vector<int> fast_elimination_order(const Connectivity& c) {
+#ifdef HQD_HAVE_METIS
+  const SpMat full = solve_pattern(c).selfadjointView<Eigen::Lower>();  // as SimplicialLDLT orders it
+  Permutation Pinv;
+  WholeOrdering()(full, Pinv);
+  const Permutation P = Pinv.inverse();
+  return std::vector<int>(P.indices().data(), P.indices().data() + c.n_vertices);
+#else
+  (void)c;
+  return {};
+#endif
+}
+
 FixedCombinatoricsStep fixed_combinatorics_step(const Connectivity& c, const std::vector<double>& alpha,
                                                 std::vector<double>& F, double tau, int max_pin_rounds,
                                                 const std::vector<int>* patch) {
@@ -509,7 +560,8 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   DiffusionOptions wo = opts;
   wo.solver = DiffusionSolver::Whitehead;
   wo.absorb_stuck_poles = opts.fast.absorb_stuck_poles;
-  Stepper stepper(c, alpha, tau, opts.fast.factorization, opts.fast.move_zero_spoke_vertices);
+  Stepper stepper(c, alpha, tau, opts.fast.factorization, opts.fast.move_zero_spoke_vertices,
+                  opts.fast.elimination_order);
   double solve_seconds = 0.0;
   auto report = [&](const char* stage, long long moves_so_far, double energy, double fraction) {
     if (!opts.progress) return;

@@ -356,3 +356,35 @@ TEST(FastDiffusion, AbsorbingStuckPolesLetsAStalledRunFinish) {
   for (const auto& z : diffused(r).zeros) sum += z.index;
   EXPECT_EQ(sum, 4 - 4 * 5);
 }
+
+// The solves' elimination order computed apart (fast_elimination_order, as the pipeline does on
+// a second thread) and passed in gives the very same run as the one the solver computes itself,
+// and is the order the result reports.  Without METIS there is no such order: both runs order
+// the mesh themselves.
+TEST(FastDiffusion, AnEliminationOrderComputedApartGivesTheSameRun) {
+  const auto L = test::load_tri_mesh(generate_surface({2, 24}));
+  const Connectivity c = build_connectivity(L.mesh);
+  const auto loops = test::loop_configurations(L.mesh, c, 2, 1, 1).at(0);
+  FoliateOptions own = options(DiffusionSolver::Fast, 1e-9);
+  own.triangulation = Triangulation::Clamp;  // the input's connectivity is the one diffused on
+  own.coarse_to_fine = false;
+  FoliateOptions given = own;
+  given.diffusion.fast.elimination_order = fast_elimination_order(c);
+  const auto a = foliate(L.mesh, L.report, loops, own);
+  const auto b = foliate(L.mesh, L.report, loops, given);
+  ASSERT_TRUE(a.diffusion.converged);
+  EXPECT_EQ(a.diffusion.values, b.diffusion.values);  // bit for bit
+  EXPECT_EQ(a.diffusion.moves, b.diffusion.moves);
+  EXPECT_EQ(a.diffusion.solves, b.diffusion.solves);
+  EXPECT_EQ(a.diffusion.elimination_order, given.diffusion.fast.elimination_order);
+  if (!given.diffusion.fast.elimination_order.empty()) {
+    std::vector<int> sorted = given.diffusion.fast.elimination_order;
+    std::sort(sorted.begin(), sorted.end());
+    for (int v = 0; v < c.n_vertices; ++v) ASSERT_EQ(sorted[v], v);
+  }
+  // Not a permutation of the vertices: ignored, the solver orders the mesh itself.
+  FoliateOptions wrong = own;
+  wrong.diffusion.fast.elimination_order.assign(c.n_vertices, 0);
+  const auto w = foliate(L.mesh, L.report, loops, wrong);
+  EXPECT_EQ(a.diffusion.values, w.diffusion.values);
+}

@@ -72,7 +72,11 @@ struct FastDiffusionOptions {
   int pole_repair_passes = 8;      ///< stage 3 ended with poles: replace a disk around each
                                    ///< (pole_repair.h) and run the rounds again, at most this
                                    ///< often (after max_rounds, only while a pass removes
-                                   ///< poles); 0: never
+                                   ///< poles); 0: never  /// The whole-mesh solves' fill-reducing order, computed before the call (fast_elimination_order
+  /// on the same connectivity, e.g. on another thread while other work runs): each vertex's
+  /// position.  Empty (or not a permutation of the vertices): the solver orders the mesh itself.
+  /// The same order either way, so the same result.
+  std::vector<int> elimination_order;
 };
 
 /// Reported to the progress callback; return false from it to cancel (throws Cancelled).

@@ -87,6 +87,12 @@ FixedCombinatoricsStep fixed_combinatorics_step(const Connectivity& c, const std
                                                 std::vector<double>& F, double tau, int max_pin_rounds,
                                                 const std::vector<int>* patch = nullptr);
 
+/// The fill-reducing order (nested dissection with METIS) that fast_diffuse factorizes c's
+/// whole-mesh systems in, as each vertex's position: what FastDiffusionOptions::elimination_order
+/// takes and DiffusionResult::elimination_order returns.  Empty if the library is built without
+/// METIS.  Thread-safe: callers compute it alongside other work (pipeline.cpp).
+std::vector<int> fast_elimination_order(const Connectivity& c);
+
 namespace detail {
 /// Whitehead stages first..last (1..3) of the three-step diffusion on F (diffusion.cpp), with
 /// opts.max_moves as the move budget of this call.  `visited` (#V, or empty), if given, is the
