@@ -34,6 +34,7 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     r.loops = std::move(found.loops);
     shortfall = std::move(found.shortfall);
     r.automatic_loops = true;
+    r.seconds_loops = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   } else {
     r.loops = loops;
   }
@@ -96,6 +97,7 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     pole_where = where;  // the warning, once the natural coordinates say what became of them
   }
   announce(opts, "natural coordinates", 0.0);
+  const auto t_coords = std::chrono::steady_clock::now();
   NaturalCoordsOptions co = opts.coords;
   co.vertex_poles_as_cones = opts.poles == PolePolicy::Cones;
   co.uncut_edges.insert(co.uncut_edges.end(), uncut.begin(), uncut.end());
@@ -199,6 +201,7 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     r.warnings.push_back("some faces are nearly degenerate in UV (qc_max " + std::to_string(r.coords.metrics.qc_max) +
                          "): two zeros very close together");
   announce(opts, "natural coordinates", 1.0);
+  r.seconds_coords = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_coords).count();
   r.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

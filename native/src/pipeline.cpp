@@ -1,11 +1,15 @@
 #include "hqd/pipeline.h"
 
+#include "parallel.h"
+
 #include "hqd/coarsening.h"
 #include "hqd/errors.h"
+#include "hqd/fast_diffusion.h"
 #include "hqd/subdivision.h"
 
 #include <chrono>
 #include <cmath>
+#include <future>
 
 namespace hqd {
 
@@ -83,6 +87,10 @@ DiffusionOptions coarse_options(const FoliateOptions& opts) {
 constexpr int kStartPoleRings = 6;
 constexpr int kStartRounds = 20;
 constexpr int kMaxPassedPoles = 4;
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
 bool start_options(const Connectivity& c, const std::vector<double>& F, double tau, DiffusionOptions& d) {
   const Classification k = classify(c, F, tau);
   if (k.invalid_faces > 0) return false;
@@ -300,17 +308,7 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
   double wmax = 0.0;
   for (const auto& L : init.loops) wmax = std::max(wmax, L.weight);
   r.tau = opts.diffusion.tight_tolerance * wmax;
-  if (!cache.computed && opts.coarse_to_fine && opts.diffusion.solver == DiffusionSolver::Fast &&
-      opts.diffusion.method == DiffusionMethod::ThreeStep) {
-    std::vector<std::vector<int>> curves;
-    std::vector<double> weights;
-    for (const auto& L : init.loops) curves.push_back(L.rungs), weights.push_back(L.weight);
-    cache.values = coarse_start(soup_of(mesh), r.conn, curves, weights, opts, wmax, r.tau, cache.levels);
-  }
-  cache.computed = true;
-  std::vector<double> start = cache.values;  // empty: the diffusion starts from F(0)
-  r.coarse_levels = start.empty() ? 0 : cache.levels;
-
+  const auto t_intrinsic = std::chrono::steady_clock::now();
   const std::vector<double> input_alpha = cotan_weights(mesh, r.conn);
   for (double a : input_alpha) r.input_non_delaunay_edges += 2.0 * a < -opts.intrinsic.delaunay_tolerance ? 1 : 0;
   const Connectivity* work = &r.conn;
@@ -320,7 +318,6 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     // No flip: the input is already Delaunay; keep its own weights, so results are unchanged.
     r.alpha = r.working.flips.empty() ? input_alpha : r.working.alpha;
     init.values = carry_forward(r.working, std::move(init.values));
-    if (!start.empty()) start = carry_forward(r.working, std::move(start));
     work = &r.working.conn;
     if (r.working.refused_flips > 0)
       r.warnings.push_back(std::to_string(r.working.refused_flips) +
@@ -328,6 +325,27 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
   } else {
     r.alpha = input_alpha;
   }
+  r.seconds_intrinsic = seconds_since(t_intrinsic);
+
+  const bool fast = opts.diffusion.solver == DiffusionSolver::Fast && opts.diffusion.method == DiffusionMethod::ThreeStep;
+  // Fast orders the working mesh for its solves (METIS: 1.7 s at 300k vertices); with a coarse
+  // start to compute, that runs on a second thread meanwhile (the same order, so the same run).
+  std::future<std::vector<int>> order;
+  const bool make_start = !cache.computed && opts.coarse_to_fine && fast;
+  if (make_start && opts.diffusion.fast.elimination_order.empty() && detail::worker_threads() > 1)
+    order = std::async(std::launch::async, [work] { return fast_elimination_order(*work); });
+  if (make_start) {
+    const auto t_start = std::chrono::steady_clock::now();
+    std::vector<std::vector<int>> curves;
+    std::vector<double> weights;
+    for (const auto& L : init.loops) curves.push_back(L.rungs), weights.push_back(L.weight);
+    cache.values = coarse_start(soup_of(mesh), r.conn, curves, weights, opts, wmax, r.tau, cache.levels);
+    r.seconds_start = seconds_since(t_start);
+  }
+  cache.computed = true;
+  std::vector<double> start = cache.values;  // empty: the diffusion starts from F(0)
+  r.coarse_levels = start.empty() ? 0 : cache.levels;
+  if (!start.empty() && r.intrinsic) start = carry_forward(r.working, std::move(start));
   double mean_abs = 0.0;
   for (double a : r.alpha) mean_abs += std::abs(a);
   mean_abs /= std::max<size_t>(1, r.alpha.size());
@@ -350,8 +368,10 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
       if (static_cast<long long>(std::llround(crossings[e])) % 2 != 0) odd.push_back(e);
     r.loop_odd_edges.push_back(std::move(odd));
   }
+  const auto t_diffusion = std::chrono::steady_clock::now();
   DiffusionOptions dopts = opts.diffusion;
   dopts.loop_odd_edges = r.loop_odd_edges;
+  if (order.valid()) dopts.fast.elimination_order = order.get();
   DiffusionOptions s = dopts;
   bool from_start = !start.empty();
   // Flips can show a pole where there was none (start_options).
@@ -382,6 +402,7 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     }
   }
   if (!from_start) r.diffusion = diffuse(*work, r.alpha, std::move(init.values), wmax, dopts);
+  r.seconds_diffusion = seconds_since(t_diffusion);
   if (r.intrinsic) {
     r.working_values = r.diffusion.values;
     r.working_singularities = classify(r.working.conn, r.working_values, r.tau);
@@ -403,7 +424,7 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     r.warnings.push_back("the values carried back onto the input's edges show " +
                          std::to_string(r.singularities.poles.size()) +
                          " poles where the foliation on the intrinsic triangulation has none (the input is not Delaunay)");
-  r.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.seconds_total = seconds_since(t0);
   return r;
 }
 

@@ -77,6 +77,9 @@ nlohmann::json foliate_report_json(const TriMesh& mesh, const MeshReport& report
            {{"stage1", d.stages[0].seconds},
             {"stage2", d.stages[1].seconds},
             {"stage3", d.stages[2].seconds},
+            {"coarse_start", r.seconds_start},
+            {"intrinsic", r.seconds_intrinsic},
+            {"diffusion", r.seconds_diffusion},
             {"total", r.seconds_total}}},
           {"warnings", r.warnings}};
 }
@@ -123,6 +126,8 @@ nlohmann::json parameterize_report_json(const TriMesh& mesh, const ParameterizeR
   j["loops_source"] = r.automatic_loops ? std::string("auto:") + auto_loop_mode_name(o.auto_loops.mode) : "given";
   j["uv"] = uv_report_json(r.coords, v_method_name(o.coords.v_method));
   j["warnings"] = r.warnings;
+  j["timings_s"]["loops"] = r.seconds_loops;
+  j["timings_s"]["natural_coordinates"] = r.seconds_coords;
   j["timings_s"]["total"] = r.seconds_total;
   return j;
 }

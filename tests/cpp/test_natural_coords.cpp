@@ -19,6 +19,7 @@
 #include "hqd/loop_search.h"
 #include "hqd/natural_coords.h"
 #include "hqd/parameterize.h"
+#include "hqd/report.h"
 
 #include <algorithm>
 #include <chrono>
@@ -1270,4 +1271,25 @@ TEST(NaturalCoordsLengths, AdjacentZeroVerticesMergeIntoOneDoubleZero) {
             << ") merged at " << oz.vertex << ": qc mean/p95/max " << m.qc_mean << " " << m.qc_p95 << " " << m.qc_max
             << ", flipped " << m.flipped_faces << " (unmerged qc_max " << qc_unmerged << "); no relaxation qc_max "
             << r0.metrics.qc_max << "; dual qc_max " << d.metrics.qc_max << ", flipped " << d.metrics.flipped_faces << "\n";
+}
+
+// The report says where the time of a run went: the loop search, the coarse start, the
+// intrinsic flips, the diffusion and the natural coordinates, each a part of the total.
+TEST(NaturalCoords, TheReportSaysWhereTheTimeWent) {
+  const auto L = test::load_tri_mesh(generate_surface({2, 24}));
+  const ParameterizeOptions o;
+  const ParameterizeResult r = parameterize(L.mesh, L.report, {}, o);  // automatic loops
+  ASSERT_TRUE(r.automatic_loops);
+  EXPECT_GT(r.foliation.coarse_levels, 0) << "the start was not used: the test needs another case";
+  const auto t = parameterize_report_json(L.mesh, r, o).at("timings_s");
+  const double loops = t.at("loops"), start = t.at("coarse_start"), intrinsic = t.at("intrinsic"),
+               diffusion = t.at("diffusion"), coords = t.at("natural_coordinates"), total = t.at("total");
+  EXPECT_GT(loops, 0.0);
+  EXPECT_GT(start, 0.0);
+  EXPECT_GE(intrinsic, 0.0);
+  EXPECT_GT(diffusion, 0.0);
+  EXPECT_GT(coords, 0.0);
+  EXPECT_LE(start + intrinsic + diffusion, r.foliation.seconds_total);
+  EXPECT_LE(loops + r.foliation.seconds_total + coords, total);
+  EXPECT_LE(t.at("stage3").get<double>(), diffusion);
 }

@@ -54,6 +54,8 @@ struct ParameterizeResult {
   FoliateResult foliation;
   NaturalCoordsResult coords;    ///< corner_uv, seam, zeros, metrics
   double seconds_total = 0.0;
+  double seconds_loops = 0.0;   ///< of which the automatic loop search (0 with given loops)
+  double seconds_coords = 0.0;  ///< the natural coordinates, the transfer to the input and the metrics
   std::vector<std::string> warnings;  ///< the foliation's warnings and the natural coordinates'
 };
 

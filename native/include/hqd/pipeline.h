@@ -104,6 +104,9 @@ struct FoliateResult {
   /// F(0), and only the time spent on the start is lost (not a warning).
   bool coarse_redone = false;
   double seconds_total = 0.0;
+  double seconds_start = 0.0;      ///< of which the coarse start (coarsening and coarse runs; 0 if cached)
+  double seconds_intrinsic = 0.0;  ///< the intrinsic Delaunay flips and carrying F(0) and the start there
+  double seconds_diffusion = 0.0;  ///< the run on the working triangulation (from the start, and a redo)
   std::vector<std::string> warnings;
 };
 
