@@ -6,9 +6,7 @@
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
-#ifdef HQD_HAVE_METIS
-#include <Eigen/MetisSupport>
-#endif
+#include "metis_ordering.h"
 #ifdef HQD_HAVE_CHOLMOD
 #include <Eigen/CholmodSupport>
 #endif
@@ -49,7 +47,7 @@ SpMat solve_pattern(const Connectivity& c) {
 #ifdef HQD_HAVE_METIS
 // Nested dissection suits mesh Laplacians: on gen:2:70 (30k vertices) the factorizations
 // took 5.1 s against 11.7 s with AMD, same solves (docs/benchmarks.md).
-using WholeOrdering = Eigen::MetisOrdering<int>;
+using WholeOrdering = detail::SerialMetisOrdering;
 #else
 using WholeOrdering = Eigen::AMDOrdering<int>;
 #endif
@@ -112,6 +110,9 @@ class Stepper {
     }
     if (cholmod_) {
 #ifdef HQD_HAVE_CHOLMOD
+#ifdef HQD_HAVE_METIS
+      std::lock_guard<std::mutex> lock(detail::metis_mutex());  // CHOLMOD may order with METIS
+#endif
       llt_.analyzePattern(H_);
 #endif
     } else if (is_permutation_of(preset_order, n_)) {

@@ -7,9 +7,7 @@
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
-#ifdef HQD_HAVE_METIS
-#include <Eigen/MetisSupport>
-#endif
+#include "metis_ordering.h"
 
 #include <algorithm>
 #include <cmath>
@@ -29,7 +27,7 @@ namespace {
 #ifdef HQD_HAVE_METIS
 // The v solve's system is a Laplacian of the cut mesh: nested dissection orders it with less
 // fill than AMD (as for the diffusion's solves, fast_diffusion.cpp).
-using CutLaplacianLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::MetisOrdering<int>>;
+using CutLaplacianLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, detail::SerialMetisOrdering>;
 #else
 using CutLaplacianLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>;
 #endif

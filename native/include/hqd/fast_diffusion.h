@@ -90,7 +90,8 @@ FixedCombinatoricsStep fixed_combinatorics_step(const Connectivity& c, const std
 /// The fill-reducing order (nested dissection with METIS) that fast_diffuse factorizes c's
 /// whole-mesh systems in, as each vertex's position: what FastDiffusionOptions::elimination_order
 /// takes and DiffusionResult::elimination_order returns.  Empty if the library is built without
-/// METIS.  Thread-safe: callers compute it alongside other work (pipeline.cpp).
+/// METIS.  Thread-safe (the library's METIS calls take turns, each reseeded, so an order depends
+/// on its graph alone): callers compute it alongside other work (pipeline.cpp).
 std::vector<int> fast_elimination_order(const Connectivity& c);
 
 namespace detail {
