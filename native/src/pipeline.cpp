@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <array>
 #include <future>
 
 namespace hqd {
@@ -87,6 +88,10 @@ DiffusionOptions coarse_options(const FoliateOptions& opts) {
 constexpr int kStartPoleRings = 6;
 constexpr int kStartRounds = 20;
 constexpr int kMaxPassedPoles = 4;
+// The level ratios of the intrinsic coarsenings tried in turn (FoliateOptions::coarse_attempts):
+// which flips a level ends with decides where pole-zero pairs are carried, so a start whose run
+// ends with a pole often has a sibling that does not (docs/benchmarks.md, "Other coarsenings").
+constexpr std::array<double, 4> kCoarseningRatios{0.25, 0.35, 0.15, 0.3};
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -141,13 +146,15 @@ std::vector<double> soup_lengths(const MeshSoup& soup, const Connectivity& conn)
 // run left stuck (start_options; foliate_on redoes a run that still ends with one from F(0)).
 std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<double>& length,
                                     const std::vector<std::vector<int>>& curves, const std::vector<double>& weights,
-                                    const FoliateOptions& opts, double wmax, double tau, int& levels) {
+                                    const FoliateOptions& opts, double wmax, double tau, double level_ratio,
+                                    int& levels) {
   levels = 0;
   std::vector<std::vector<double>> functions(1 + curves.size(), std::vector<double>(conn.n_edges, 0.0));
   for (size_t i = 0; i < curves.size(); ++i)
     for (int e : curves[i]) functions[0][e] += weights[i], functions[1 + i][e] += 1.0;
   CoarseningOptions co;
   co.min_vertices = kMinCoarseVertices;
+  co.level_ratio = level_ratio;
   Coarsening cz;
   try {
     cz = coarsen_intrinsic(conn, length, functions, co);
@@ -203,12 +210,17 @@ std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<
 // counts the coarse meshes used.  (subdivision.h, coarsening.h)
 std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn, const std::vector<std::vector<int>>& curves,
                                  const std::vector<double>& weights, const FoliateOptions& opts, double wmax, double tau,
-                                 int& levels) {
+                                 int attempt, int& levels, bool& another) {
   levels = 0;
+  another = false;
   const std::optional<SubdivisionLevel> level = unsubdivide(conn, soup);
-  if (!level)
-    return opts.coarse_intrinsic ? intrinsic_start(conn, soup_lengths(soup, conn), curves, weights, opts, wmax, tau, levels)
-                                 : std::vector<double>{};
+  if (!level) {
+    if (!opts.coarse_intrinsic) return {};
+    another = attempt + 1 < std::min<int>(opts.coarse_attempts, kCoarseningRatios.size());
+    return intrinsic_start(conn, soup_lengths(soup, conn), curves, weights, opts, wmax, tau, kCoarseningRatios[attempt],
+                           levels);
+  }
+  if (attempt > 0) return {};  // a subdivision mesh's coarse meshes are what they are
   if (static_cast<int>(level->fine_vertex.size()) < kMinCoarseVertices) return {};
   const TriMesh coarse = build_mesh(level->coarse);  // unsubdivide built it once already
   const Connectivity cc = build_connectivity(coarse);
@@ -226,7 +238,8 @@ std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn,
   int clamped = 0;
   clamp_weights(alpha, opts.min_weight_ratio, clamped);
   int sub = 0;
-  std::vector<double> start = coarse_start(level->coarse, cc, curves_c, weights, opts, wmax, tau, sub);
+  bool unused = false;
+  std::vector<double> start = coarse_start(level->coarse, cc, curves_c, weights, opts, wmax, tau, 0, sub, unused);
   if (!start.empty() && !start_options(cc, start, tau, d)) start.clear(), sub = 0;
   if (!start.empty()) {
     d.class_reference = F0c;
@@ -246,9 +259,9 @@ std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn,
 // The coarse start of one foliate() call, computed once: Triangulation::Auto runs twice on the
 // same input, and the start (on the input's edges) does not depend on the triangulation.
 struct CoarseStart {
-  bool computed = false;
-  std::vector<double> values;  // empty: none
-  int levels = 0;
+  std::vector<std::vector<double>> values;  // per attempt made; empty: none
+  std::vector<int> levels;
+  bool another = true;  // a further attempt can be made
 };
 
 FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
@@ -331,21 +344,34 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
   // Fast orders the working mesh for its solves (METIS: 1.7 s at 300k vertices); with a coarse
   // start to compute, that runs on a second thread meanwhile (the same order, so the same run).
   std::future<std::vector<int>> order;
-  const bool make_start = !cache.computed && opts.coarse_to_fine && fast;
-  if (make_start && opts.diffusion.fast.elimination_order.empty() && detail::worker_threads() > 1)
+  const bool starts = opts.coarse_to_fine && fast;
+  if (starts && cache.values.empty() && opts.diffusion.fast.elimination_order.empty() && detail::worker_threads() > 1)
     order = std::async(std::launch::async, [work] { return fast_elimination_order(*work); });
-  if (make_start) {
-    const auto t_start = std::chrono::steady_clock::now();
-    std::vector<std::vector<int>> curves;
-    std::vector<double> weights;
-    for (const auto& L : init.loops) curves.push_back(L.rungs), weights.push_back(L.weight);
-    cache.values = coarse_start(soup_of(mesh), r.conn, curves, weights, opts, wmax, r.tau, cache.levels);
-    r.seconds_start = seconds_since(t_start);
-  }
-  cache.computed = true;
-  std::vector<double> start = cache.values;  // empty: the diffusion starts from F(0)
-  r.coarse_levels = start.empty() ? 0 : cache.levels;
-  if (!start.empty() && r.intrinsic) start = carry_forward(r.working, std::move(start));
+  std::vector<std::vector<int>> curves;
+  std::vector<double> weights;
+  for (const auto& L : init.loops) curves.push_back(L.rungs), weights.push_back(L.weight);
+  // The k-th coarse start on the working triangulation (computed once per foliate() call: Auto
+  // runs twice on the same input, and a start on the input's edges does not depend on the
+  // triangulation); empty if there is none.
+  auto make_start = [&](int k) {
+    while (static_cast<int>(cache.values.size()) <= k) {
+      const int next = static_cast<int>(cache.values.size());
+      const auto t_start = std::chrono::steady_clock::now();
+      int levels = 0;
+      bool another = false;
+      cache.values.push_back(coarse_start(soup_of(mesh), r.conn, curves, weights, opts, wmax, r.tau, next, levels, another));
+      cache.levels.push_back(levels);
+      cache.another = another;
+      r.seconds_start += seconds_since(t_start);
+    }
+  };
+  if (starts) make_start(0);  // while `order` is being computed
+  auto start_of = [&](int k) {
+    make_start(k);
+    std::vector<double> start = cache.values[k];
+    if (!start.empty() && r.intrinsic) start = carry_forward(r.working, std::move(start));
+    return start;
+  };
   double mean_abs = 0.0;
   for (double a : r.alpha) mean_abs += std::abs(a);
   mean_abs /= std::max<size_t>(1, r.alpha.size());
@@ -369,18 +395,22 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     r.loop_odd_edges.push_back(std::move(odd));
   }
   const auto t_diffusion = std::chrono::steady_clock::now();
+  const double first_start = r.seconds_start;
   DiffusionOptions dopts = opts.diffusion;
   dopts.loop_odd_edges = r.loop_odd_edges;
   if (order.valid()) dopts.fast.elimination_order = order.get();
-  DiffusionOptions s = dopts;
-  bool from_start = !start.empty();
-  // Flips can show a pole where there was none (start_options).
-  if (from_start && !start_options(*work, start, r.tau, s)) {
-    from_start = false;
-    r.coarse_levels = 0;
-    r.coarse_redone = true;
-  }
-  if (from_start) {
+  // From a coarse start, tried in turn with other coarsenings while a run from one ends with a
+  // pole (or the start is not valid on the working triangulation: start_options); then, or
+  // where there is no start, from F(0).
+  bool from_start = false;
+  for (int k = 0; starts && !from_start && (k == 0 || (k < static_cast<int>(cache.values.size()) || cache.another)); ++k) {
+    std::vector<double> start = start_of(k);
+    // No start (no coarsening, or a coarse run that did not finish or kept too many poles): the
+    // other coarsenings' runs would cost as much and fail as often (wheel_28k: 13 s for four).
+    if (start.empty()) break;
+    ++r.coarse_attempts;
+    DiffusionOptions s = dopts;
+    if (!start_options(*work, start, r.tau, s)) continue;
     s.class_reference = init.values;
     s.tolerance *= kStartTolerance;
     s.fast.fallback = false;  // a failed run from the start is redone from F(0) below, as before
@@ -391,18 +421,17 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     // kStartRounds is one that will not finish pole-free, and is cut short (wheel_28k: 12 s lost
     // to it without the cap).
     s.fast.max_rounds = std::min(s.fast.max_rounds, kStartRounds);
-    r.diffusion = diffuse(*work, r.alpha, std::move(start), wmax, s);
-    if (meets_requested_rule(r.diffusion, opts.diffusion.tolerance) &&
-        classify(*work, r.diffusion.values, r.tau).poles.empty()) {
-      r.diffusion.converged = true;
-    } else {
-      from_start = false;
-      r.coarse_levels = 0;
-      r.coarse_redone = true;
+    DiffusionResult d = diffuse(*work, r.alpha, std::move(start), wmax, s);
+    if (meets_requested_rule(d, opts.diffusion.tolerance) && classify(*work, d.values, r.tau).poles.empty()) {
+      d.converged = true;
+      r.diffusion = std::move(d);
+      r.coarse_levels = cache.levels[k];
+      from_start = true;
     }
   }
+  r.coarse_redone = starts && !from_start && r.coarse_attempts > 0;
   if (!from_start) r.diffusion = diffuse(*work, r.alpha, std::move(init.values), wmax, dopts);
-  r.seconds_diffusion = seconds_since(t_diffusion);
+  r.seconds_diffusion = seconds_since(t_diffusion) - (r.seconds_start - first_start);  // starts apart
   if (r.intrinsic) {
     r.working_values = r.diffusion.values;
     r.working_singularities = classify(r.working.conn, r.working_values, r.tau);

@@ -57,6 +57,7 @@ nlohmann::json foliate_report_json(const TriMesh& mesh, const MeshReport& report
                         {"local_rounds", d.local_rounds},
                         {"coarse_levels", r.coarse_levels},
                         {"coarse_redone", r.coarse_redone},
+                        {"coarse_attempts", r.coarse_attempts},
                         {"triangulation", r.intrinsic ? "intrinsic-delaunay" : "input"},
                         {"input_non_delaunay_edges", r.input_non_delaunay_edges},
                         {"intrinsic_flips", r.working.flips.size()},

@@ -211,12 +211,14 @@ TEST(Coarsening, ProlongedRandomFoliationsAreValid) {
 }
 
 TEST(Coarsening, AStartThatEndsWithAPoleIsRedoneFromF0) {
-  // Genus 4, its automatic handle loops: a coarse level leaves a pole stuck, the fine run from
-  // the start cannot lead it away without the pole repair (which a coarse start never makes:
-  // docs/algorithm-notes.md Sec. 14), so it is redone from F(0) and ends exactly where F(0) does.
+  // Genus 4, its automatic handle loops, the first coarsening alone: a coarse level leaves a pole
+  // stuck, the fine run from the start cannot lead it away without the pole repair (which a
+  // coarse start never makes: docs/algorithm-notes.md Sec. 14), so it is redone from F(0) and
+  // ends exactly where F(0) does.
   const auto L = test::load_tri_mesh(generate_surface({4, 30}));
   const auto loops = automatic_loops(L.mesh, build_connectivity(L.mesh), 4, {});
   FoliateOptions on, off;
+  on.coarse_attempts = 1;
   off.coarse_to_fine = false;
   const FoliateResult a = foliate(L.mesh, L.report, loops, on);
   const FoliateResult b = foliate(L.mesh, L.report, loops, off);
@@ -226,6 +228,32 @@ TEST(Coarsening, AStartThatEndsWithAPoleIsRedoneFromF0) {
   EXPECT_EQ(a.coarse_levels, 0);
   EXPECT_EQ(a.diffusion.values, b.diffusion.values);
   EXPECT_EQ(a.diffusion.energy, b.diffusion.energy);
+}
+
+// The same case with the other coarsenings tried (FoliateOptions::coarse_attempts, default):
+// the second one's start finishes pole-free, at F(0)'s energy, with the zeros of total index
+// 4 - 4g and every loop's class-test measure still its weight.
+TEST(Coarsening, AnotherCoarseningFinishesWhereTheFirstEndsWithAPole) {
+  const auto L = test::load_tri_mesh(generate_surface({4, 30}));
+  const auto loops = automatic_loops(L.mesh, build_connectivity(L.mesh), 4, {});
+  FoliateOptions on, off;
+  off.coarse_to_fine = false;
+  const FoliateResult a = foliate(L.mesh, L.report, loops, on);
+  const FoliateResult b = foliate(L.mesh, L.report, loops, off);
+  ASSERT_GE(a.coarse_attempts, 2) << "the first start no longer ends with a pole here: the test needs another case";
+  ASSERT_FALSE(a.coarse_redone) << "no coarsening gave a start that finishes: the test needs another case";
+  EXPECT_GT(a.coarse_levels, 0);
+  EXPECT_EQ(b.coarse_attempts, 0);
+  const Classification& s = a.intrinsic ? a.working_singularities : a.singularities;
+  EXPECT_TRUE(s.poles.empty());
+  EXPECT_EQ(s.invalid_faces, 0);
+  int sum = 0;
+  for (const auto& z : s.zeros) sum += z.index;
+  EXPECT_EQ(sum, 4 - 4 * 4);
+  EXPECT_NEAR(a.diffusion.energy, b.diffusion.energy, 1e-9 * b.diffusion.energy);
+  const Connectivity c = build_connectivity(L.mesh);
+  for (const auto& loop : a.loops)
+    EXPECT_GE(odd_path_measure(c, a.diffusion.values, loop.rungs), loop.weight - 1e-7);
 }
 
 TEST(Coarsening, RefusesMismatchedSizes) {

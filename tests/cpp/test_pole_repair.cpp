@@ -137,13 +137,17 @@ TEST(PoleRepair, DeadEndStripPolesOf3holes15k) {
   const auto handles = automatic_loops(m.mesh, c, 3, {AutoLoopMode::Handles});
   ASSERT_EQ(handles.size(), 3u);
   for (const auto& loops : {std::vector<Loop>{handles[0]}, handles}) {
+    // Runs from F(0), where the repair runs (from the coarse starts, tried with other
+    // coarsenings, these cases end pole-free without it).
     FoliateOptions off;
+    off.coarse_to_fine = false;
     off.diffusion.fast.fallback = false;
     off.diffusion.fast.pole_repair_passes = 0;
     const auto stuck = foliate(m.mesh, m.report, loops, off);
     const auto& stuck_cl = stuck.intrinsic ? stuck.working_singularities : stuck.singularities;
     EXPECT_GT(vertex_poles(stuck_cl), 0) << "no pole left without the repair: the test needs a new case";
     FoliateOptions on;
+    on.coarse_to_fine = false;
     on.diffusion.fast.fallback = false;
     const auto r = foliate(m.mesh, m.report, loops, on);
     const auto& cl = r.intrinsic ? r.working_singularities : r.singularities;

@@ -79,6 +79,11 @@ struct FoliateOptions {
   /// the coarse levels' foliation the same way.  gen:2:70 (29,771 vertices): see
   /// docs/benchmarks.md.
   bool coarse_intrinsic = true;
+  /// With coarse_intrinsic: coarsenings tried in turn (level ratios 1/4, 0.35, 0.15, 0.3; at
+  /// most 4) while the run from a start ends with a pole, before F(0).  Every attempt is a start
+  /// of the same class; only where pole-zero pairs are carried changes.  A coarsening that gives
+  /// no start ends the attempts.
+  int coarse_attempts = 4;
 };
 
 struct FoliateResult {
@@ -99,10 +104,11 @@ struct FoliateResult {
   Classification singularities;      ///< of the final foliation on the input mesh
   double tau = 0.0;                  ///< absolute tight/zero tolerance used
   int coarse_levels = 0;             ///< coarse meshes solved for the start (coarse_to_fine)
-  /// A coarse start was made but its run ended with a pole (or the start was not valid on the
-  /// working triangulation), so the diffusion was redone from F(0): the result is the run from
-  /// F(0), and only the time spent on the start is lost (not a warning).
+  /// Coarse starts were made but every run from one ended with a pole (or the start was not
+  /// valid on the working triangulation), so the diffusion was redone from F(0): the result is
+  /// the run from F(0), and only the time spent on the starts is lost (not a warning).
   bool coarse_redone = false;
+  int coarse_attempts = 0;           ///< coarse starts the diffusion ran from (the last one kept, unless redone)
   double seconds_total = 0.0;
   double seconds_start = 0.0;      ///< of which the coarse start (coarsening and coarse runs; 0 if cached)
   double seconds_intrinsic = 0.0;  ///< the intrinsic Delaunay flips and carrying F(0) and the start there
