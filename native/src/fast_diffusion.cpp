@@ -135,6 +135,7 @@ class Stepper {
     } else {
       P = ldlt_.permutationP();
     }
+    if (P.size() != n_) P.setIdentity(n_);  // no ordering (METIS failed): the natural one
     order_.resize(n_);
     for (int v = 0; v < n_; ++v) order_[P.indices()[v]] = v;
     sign_.assign(c.star_spoke.size(), 0);
@@ -535,6 +536,7 @@ std::vector<int> fast_elimination_order(const Connectivity& c) {
   const SpMat full = solve_pattern(c).selfadjointView<Eigen::Lower>();  // as SimplicialLDLT orders it
   Permutation Pinv;
   WholeOrdering()(full, Pinv);
+  if (Pinv.size() != c.n_vertices) return {};  // METIS failed (Eigen leaves it empty): order in the solver
   const Permutation P = Pinv.inverse();
   return std::vector<int>(P.indices().data(), P.indices().data() + c.n_vertices);
 #else

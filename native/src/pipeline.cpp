@@ -62,6 +62,7 @@ DiffusionOptions coarse_options(const FoliateOptions& opts) {
   // to an energy 9e-4 below the one both solvers reach from F(0).  A stuck pole is left to the
   // next finer level's stages 1 and 2 instead (docs/algorithm-notes.md Sec. 14).
   d.fast.pole_repair_passes = 0;
+  d.fast.elimination_order.clear();  // the caller's is for the mesh itself, not its coarse levels
   d.loop_odd_edges.clear();
   d.class_reference.clear();
   d.pole_free_start = false;
@@ -345,7 +346,9 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
   // start to compute, that runs on a second thread meanwhile (the same order, so the same run).
   std::future<std::vector<int>> order;
   const bool starts = opts.coarse_to_fine && fast;
-  if (starts && cache.values.empty() && opts.diffusion.fast.elimination_order.empty() && detail::worker_threads() > 1)
+  // (CHOLMOD orders its own factorization: no use for it there.)
+  if (starts && cache.values.empty() && opts.diffusion.fast.elimination_order.empty() &&
+      opts.diffusion.fast.factorization != FastFactorization::Cholmod && detail::worker_threads() > 1)
     order = std::async(std::launch::async, [work] { return fast_elimination_order(*work); });
   std::vector<std::vector<int>> curves;
   std::vector<double> weights;

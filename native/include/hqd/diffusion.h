@@ -72,10 +72,13 @@ struct FastDiffusionOptions {
   int pole_repair_passes = 8;      ///< stage 3 ended with poles: replace a disk around each
                                    ///< (pole_repair.h) and run the rounds again, at most this
                                    ///< often (after max_rounds, only while a pass removes
-                                   ///< poles); 0: never  /// The whole-mesh solves' fill-reducing order, computed before the call (fast_elimination_order
-  /// on the same connectivity, e.g. on another thread while other work runs): each vertex's
-  /// position.  Empty (or not a permutation of the vertices): the solver orders the mesh itself.
-  /// The same order either way, so the same result.
+                                   ///< poles); 0: never
+  /// The whole-mesh solves' fill-reducing order, computed before the call by
+  /// fast_elimination_order on the connectivity diffused on (the working triangulation, for
+  /// foliate(): the pipeline does this itself, on another thread), as each vertex's position.
+  /// Empty (or not a permutation of the vertices): the solver orders the mesh itself; the same
+  /// order either way, so the same result.  An order of another graph still gives a correct
+  /// run, only a different one (its rounding) with more fill.
   std::vector<int> elimination_order;
 };
 

@@ -82,7 +82,7 @@ struct FoliateOptions {
   /// With coarse_intrinsic: coarsenings tried in turn (level ratios 1/4, 0.35, 0.15, 0.3; at
   /// most 4) while the run from a start ends with a pole, before F(0).  Every attempt is a start
   /// of the same class; only where pole-zero pairs are carried changes.  A coarsening that gives
-  /// no start ends the attempts.
+  /// no start ends the attempts.  Values below 1 mean 1 (coarse_to_fine = false: none).
   int coarse_attempts = 4;
 };
 
