@@ -638,6 +638,18 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     r.stages[1] = w.stages[1];
     if (opts.keep_stage_values) r.after_stage2 = F0;
   }
+  if (opts.fast.stop_at_stage2_poles && !classify(c, F0, tau).poles.empty()) {
+    r.rounds = 0;
+    r.solves = stepper.solves();
+    r.solve_seconds = solve_seconds;
+    r.energy = dirichlet_energy(alpha, F0);
+    r.moves = moves;
+    r.max_gradient = worst_step(c, alpha, F0, tau, threshold) / weight_max;
+    r.converged = false;
+    r.hit_move_cap = moves >= cap;
+    r.values = std::move(F0);
+    return r;
+  }
   std::vector<double> F = std::move(F0);
   const auto t3 = Clock::now();
   bool capped = moves >= cap;

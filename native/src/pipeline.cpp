@@ -10,7 +10,11 @@
 #include <chrono>
 #include <cmath>
 #include <array>
+#include <atomic>
+#include <functional>
 #include <future>
+#include <memory>
+#include <mutex>
 
 namespace hqd {
 
@@ -265,6 +269,63 @@ struct CoarseStart {
   bool another = true;  // a further attempt can be made
 };
 
+// One coarse start, as coarse_start returns it.
+struct StartEntry {
+  std::vector<double> values;
+  int levels = 0;
+  bool another = false;
+};
+
+// The next coarse start, computed on a second thread while the diffusion runs from the one
+// before (the diffusion uses one thread).  It is the same coarse_start call the attempt loop
+// would make next, so the same start.  The caller's progress callback is called from the
+// caller's thread only: the worker's reports are kept in `state`, and passed on while the
+// caller waits for the start.  It is cancelled once a run from the start before ends pole-free;
+// the destructor cancels and waits, so nothing it reads goes away while it runs.
+struct PendingStart {
+  struct State {
+    std::atomic<bool> stop{false};
+    std::mutex mutex;
+    Progress last;  // the worker's latest report
+  };
+  int attempt = -1;
+  std::future<StartEntry> result;
+  std::shared_ptr<State> state = std::make_shared<State>();
+  void cancel() {
+    if (!result.valid()) return;
+    state->stop.store(true);
+    try {
+      result.get();
+    } catch (...) {  // Cancelled, or whatever the start would have thrown: it is not used
+    }
+    attempt = -1;
+    state = std::make_shared<State>();
+  }
+  // Waits for the start, passing the worker's reports on to `progress` (if any) every 0.1 s;
+  // \throw Cancelled (after cancelling the worker) if that returns false.
+  StartEntry get(const ProgressCallback& progress) {
+    while (progress && result.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+      Progress p;
+      {
+        std::lock_guard<std::mutex> lock(state->mutex);
+        p = state->last;
+      }
+      if (p.stage.empty()) p.stage = "coarse";
+      if (!progress(p)) {
+        cancel();
+        throw Cancelled("cancelled during coarse");
+      }
+    }
+    attempt = -1;
+    return result.get();
+  }
+  // Asks the worker to stop at its next progress call, without waiting.
+  void stop_soon() {
+    if (result.valid()) state->stop.store(true);
+  }
+  ~PendingStart() { cancel(); }
+};
+
 FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
                          const FoliateOptions& opts, CoarseStart& cache);
 
@@ -342,33 +403,81 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
   r.seconds_intrinsic = seconds_since(t_intrinsic);
 
   const bool fast = opts.diffusion.solver == DiffusionSolver::Fast && opts.diffusion.method == DiffusionMethod::ThreeStep;
-  // Fast orders the working mesh for its solves (METIS: 1.7 s at 300k vertices); with a coarse
-  // start to compute, that runs on a second thread meanwhile (the same order, so the same run).
-  std::future<std::vector<int>> order;
   const bool starts = opts.coarse_to_fine && fast;
-  // (CHOLMOD orders its own factorization: no use for it there.)
-  if (starts && cache.values.empty() && opts.diffusion.fast.elimination_order.empty() &&
-      opts.diffusion.fast.factorization != FastFactorization::Cholmod && detail::worker_threads() > 1)
-    order = std::async(std::launch::async, [work] { return fast_elimination_order(*work); });
   std::vector<std::vector<int>> curves;
   std::vector<double> weights;
   for (const auto& L : init.loops) curves.push_back(L.rungs), weights.push_back(L.weight);
-  // The k-th coarse start on the working triangulation (computed once per foliate() call: Auto
-  // runs twice on the same input, and a start on the input's edges does not depend on the
-  // triangulation); empty if there is none.
+  // The k-th coarse start, on the input's edges (computed once per foliate() call: Auto runs
+  // twice on the same input, and the start does not depend on the triangulation); empty if
+  // there is none.
+  auto compute_start = [&mesh, &r, &curves, &weights, wmax](const FoliateOptions& o, int k) {
+    StartEntry e;
+    e.values = coarse_start(soup_of(mesh), r.conn, curves, weights, o, wmax, r.tau, k, e.levels, e.another);
+    return e;
+  };
+  PendingStart pending;  // after the locals it reads, so it is cancelled before they go
   auto make_start = [&](int k) {
     while (static_cast<int>(cache.values.size()) <= k) {
       const int next = static_cast<int>(cache.values.size());
-      const auto t_start = std::chrono::steady_clock::now();
-      int levels = 0;
-      bool another = false;
-      cache.values.push_back(coarse_start(soup_of(mesh), r.conn, curves, weights, opts, wmax, r.tau, next, levels, another));
-      cache.levels.push_back(levels);
-      cache.another = another;
+      const auto t_start = std::chrono::steady_clock::now();  // for a pending one, only the wait
+      StartEntry e;
+      if (pending.attempt == next) {
+        e = pending.get(opts.diffusion.progress);
+      } else {
+        e = compute_start(opts, next);
+      }
+      cache.values.push_back(std::move(e.values));
+      cache.levels.push_back(e.levels);
+      cache.another = e.another;
       r.seconds_start += seconds_since(t_start);
     }
   };
-  if (starts) make_start(0);  // while `order` is being computed
+  // With a second thread, the coarse start of attempt k is computed there while this thread
+  // runs the attempt before (so a start that ends with a pole costs less than its coarsening and
+  // coarse runs over again), after `before` if given; a no-op unless attempt k may be made and
+  // is not made or pending yet.  The same coarse_start call, so the same start.
+  auto prefetch_start = [&](int k, std::function<void()> before) {
+    if (detail::worker_threads() < 2 || pending.result.valid() || static_cast<int>(cache.values.size()) > k ||
+        !cache.another || k >= std::min<int>(opts.coarse_attempts, kCoarseningRatios.size()) || !opts.coarse_intrinsic)
+      return false;
+    FoliateOptions o = opts;
+    const std::shared_ptr<PendingStart::State> state = pending.state;
+    o.diffusion.progress = [state](const Progress& p) {
+      std::lock_guard<std::mutex> lock(state->mutex);
+      state->last = p;
+      return !state->stop.load();
+    };
+    pending.attempt = k;
+    pending.result = std::async(std::launch::async, [compute_start, o, k, state, before = std::move(before)] {
+      if (before) before();
+      if (state->stop.load()) throw Cancelled("coarse start not needed");
+      return compute_start(o, k);
+    });
+    return true;
+  };
+  // Fast orders the working mesh for its solves (METIS: 1.7 s at 300k vertices); with a coarse
+  // start to compute, that runs on a second thread meanwhile (the same order, so the same run),
+  // and the second attempt's start after it.  (CHOLMOD orders its own factorization: no use for
+  // it there.)
+  std::future<std::vector<int>> order;
+  if (starts && cache.values.empty() && opts.diffusion.fast.elimination_order.empty() &&
+      opts.diffusion.fast.factorization != FastFactorization::Cholmod && detail::worker_threads() > 1) {
+    auto promise = std::make_shared<std::promise<std::vector<int>>>();
+    order = promise->get_future();
+    auto ordering = [promise, work] {
+      try {
+        promise->set_value(fast_elimination_order(*work));
+      } catch (...) {
+        promise->set_exception(std::current_exception());
+      }
+    };
+    if (!prefetch_start(1, ordering)) {
+      order = std::async(std::launch::async, [work] { return fast_elimination_order(*work); });
+    }
+  } else if (starts) {
+    prefetch_start(1, nullptr);
+  }
+  if (starts) make_start(0);  // meanwhile
   auto start_of = [&](int k) {
     make_start(k);
     std::vector<double> start = cache.values[k];
@@ -420,20 +529,29 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     // No pole repair from a coarse start either (coarse_options): a pole it leaves stuck is
     // redone from F(0), where the repair runs as before.
     s.fast.pole_repair_passes = 0;
+    // Nor does stage 3 remove a pole stages 1 and 2 leave (31 runs measured): such a run is
+    // given up there, before its rounds (botijo_41k's pants: 2.9 s of rounds in two attempts).
+    s.fast.stop_at_stage2_poles = true;
     // From a start the rounds are few (0 to 5 on the meshes measured); a run still going after
     // kStartRounds is one that will not finish pole-free, and is cut short (wheel_28k: 12 s lost
     // to it without the cap).
     s.fast.max_rounds = std::min(s.fast.max_rounds, kStartRounds);
+    prefetch_start(k + 1, nullptr);  // for the case this run ends with a pole
     DiffusionResult d = diffuse(*work, r.alpha, std::move(start), wmax, s);
     if (meets_requested_rule(d, opts.diffusion.tolerance) && classify(*work, d.values, r.tau).poles.empty()) {
+      pending.cancel();
       d.converged = true;
       r.diffusion = std::move(d);
       r.coarse_levels = cache.levels[k];
       from_start = true;
     }
   }
+  // A start still pending here is not needed (this one was empty, or no further attempt is
+  // allowed): it stops at its next progress call, and is waited for below.
+  pending.stop_soon();
   r.coarse_redone = starts && !from_start && r.coarse_attempts > 0;
   if (!from_start) r.diffusion = diffuse(*work, r.alpha, std::move(init.values), wmax, dopts);
+  pending.cancel();  // done before r is returned: the worker reads r.conn
   r.seconds_diffusion = seconds_since(t_diffusion) - (r.seconds_start - first_start);  // starts apart
   if (r.intrinsic) {
     r.working_values = r.diffusion.values;

@@ -14,6 +14,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 using namespace hqd;
 
@@ -254,6 +256,25 @@ TEST(Coarsening, AnotherCoarseningFinishesWhereTheFirstEndsWithAPole) {
   const Connectivity c = build_connectivity(L.mesh);
   for (const auto& loop : a.loops)
     EXPECT_GE(odd_path_measure(c, a.diffusion.values, loop.rungs), loop.weight - 1e-7);
+
+  // On one thread (HQD_THREADS=1) each start is computed after the run before it instead of
+  // beside it: the same starts, so the same run, bit for bit.
+  const char* was = std::getenv("HQD_THREADS");
+  const std::string saved = was ? was : "";
+  setenv("HQD_THREADS", "1", 1);
+  const FoliateResult one = foliate(L.mesh, L.report, loops, on);
+  if (was) setenv("HQD_THREADS", saved.c_str(), 1);
+  else unsetenv("HQD_THREADS");
+  EXPECT_EQ(one.coarse_attempts, a.coarse_attempts);
+  EXPECT_EQ(one.coarse_levels, a.coarse_levels);
+  EXPECT_TRUE(one.diffusion.values == a.diffusion.values);
+
+  // Cancelled from the caller's callback during the first run from a start, while the next
+  // start is being computed on the second thread: the call throws Cancelled, and returns (the
+  // second thread is stopped and joined first).
+  FoliateOptions cancel = on;
+  cancel.diffusion.progress = [](const Progress& p) { return p.stage != "stage1"; };
+  EXPECT_THROW(foliate(L.mesh, L.report, loops, cancel), Cancelled);
 }
 
 TEST(Coarsening, RefusesMismatchedSizes) {

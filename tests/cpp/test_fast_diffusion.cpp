@@ -388,3 +388,48 @@ TEST(FastDiffusion, AnEliminationOrderComputedApartGivesTheSameRun) {
   const auto w = foliate(L.mesh, L.report, loops, wrong);
   EXPECT_EQ(a.diffusion.values, w.diffusion.values);
 }
+
+// FastDiffusionOptions::stop_at_stage2_poles returns the values stage 2 left, unconverged and
+// before any round, when they have a pole, and changes nothing otherwise.  sculpt_6k from F(0)
+// with its first handle loop, no pole repair: stage 2 leaves a pole there.
+TEST(FastDiffusion, StoppingAtStage2PolesReturnsWhatStage2Left) {
+  const auto path = test::shared_mesh("sculpt_6k.off");
+  if (!path) GTEST_SKIP() << "shared meshes not present";
+  const auto m = load_mesh(*path);
+  const Connectivity c = build_connectivity(m.mesh);
+  const auto handles = automatic_loops(m.mesh, c, m.report.genus, {AutoLoopMode::Handles});
+  ASSERT_FALSE(handles.empty());
+  FoliateOptions run = options(DiffusionSolver::Fast, 1e-7);
+  run.triangulation = Triangulation::IntrinsicDelaunay;
+  run.coarse_to_fine = false;
+  run.diffusion.fast.fallback = false;
+  run.diffusion.fast.pole_repair_passes = 0;
+  run.diffusion.keep_stage_values = true;
+  FoliateOptions stop = run;
+  stop.diffusion.fast.stop_at_stage2_poles = true;
+  const auto whole = foliate(m.mesh, m.report, {handles[0]}, run);
+  const auto cut = foliate(m.mesh, m.report, {handles[0]}, stop);
+  const size_t poles2 = classify(whole.working.conn, whole.diffusion.after_stage2, whole.tau).poles.size();
+  ASSERT_GT(poles2, 0u) << "stage 2 leaves no pole here: the test needs another case";
+  EXPECT_TRUE(whole.diffusion.converged);
+  EXPECT_GT(whole.diffusion.rounds, 0);
+  EXPECT_FALSE(cut.diffusion.converged);
+  EXPECT_EQ(cut.diffusion.rounds, 0);
+  EXPECT_TRUE(cut.working_values == whole.diffusion.after_stage2);  // bit for bit
+  EXPECT_EQ(cut.working_singularities.poles.size(), poles2);
+  EXPECT_EQ(cut.working_singularities.invalid_faces, 0);
+  EXPECT_NEAR(cut.diffusion.energy, dirichlet_energy(whole.alpha, whole.diffusion.after_stage2),
+              1e-12 * cut.diffusion.energy);
+
+  // Where stage 2 leaves no pole, the option changes nothing (the torus, one loop).
+  const auto torus = test::load_tri_mesh(generate_surface({1, 16}));
+  const auto loops = automatic_loops(torus.mesh, build_connectivity(torus.mesh), 1, {});
+  FoliateOptions plain = options(DiffusionSolver::Fast, 1e-7);
+  plain.coarse_to_fine = false;
+  FoliateOptions stopping = plain;
+  stopping.diffusion.fast.stop_at_stage2_poles = true;
+  const auto a = foliate(torus.mesh, torus.report, loops, plain);
+  const auto b = foliate(torus.mesh, torus.report, loops, stopping);
+  ASSERT_TRUE(a.diffusion.converged);
+  EXPECT_TRUE(a.diffusion.values == b.diffusion.values);
+}

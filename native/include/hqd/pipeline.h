@@ -110,7 +110,10 @@ struct FoliateResult {
   bool coarse_redone = false;
   int coarse_attempts = 0;           ///< coarse starts the diffusion ran from (the last one kept, unless redone)
   double seconds_total = 0.0;
-  double seconds_start = 0.0;      ///< of which the coarse start (coarsening and coarse runs; 0 if cached)
+  /// Of which the coarse starts (coarsening and coarse runs; 0 if cached): the time this thread
+  /// spent on them, so a later attempt's start computed on a second thread while the run from
+  /// the one before went on counts only for the wait, if any.
+  double seconds_start = 0.0;
   double seconds_intrinsic = 0.0;  ///< the intrinsic Delaunay flips and carrying F(0) and the start there
   double seconds_diffusion = 0.0;  ///< the run on the working triangulation (from the start, and a redo)
   std::vector<std::string> warnings;
