@@ -387,6 +387,7 @@ Coarsening coarsen_intrinsic(const Connectivity& fine, const std::vector<double>
       const int before = m.alive;
       const int removed = m.pass(target);
       m.delaunay();
+      if (opts.keep_going && !opts.keep_going()) throw Cancelled("cancelled during coarse");
       if (removed == 0 || removed < 0.01 * before) break;
     }
     if (m.alive > 0.6 * start) break;  // it does not coarsen any more: no level

@@ -648,6 +648,9 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     r.converged = false;
     r.hit_move_cap = moves >= cap;
     r.values = std::move(F0);
+#ifdef HQD_HAVE_METIS
+    r.elimination_order = stepper.vertex_positions();
+#endif
     return r;
   }
   std::vector<double> F = std::move(F0);

@@ -15,6 +15,7 @@
 #include <future>
 #include <memory>
 #include <mutex>
+#include <system_error>
 
 namespace hqd {
 
@@ -160,6 +161,12 @@ std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<
   CoarseningOptions co;
   co.min_vertices = kMinCoarseVertices;
   co.level_ratio = level_ratio;
+  if (opts.diffusion.progress)  // the coarsening reports as the start's beginning, and can be cancelled
+    co.keep_going = [&opts] {
+      Progress p;
+      p.stage = "coarse";
+      return opts.diffusion.progress(p);
+    };
   Coarsening cz;
   try {
     cz = coarsen_intrinsic(conn, length, functions, co);
@@ -317,7 +324,9 @@ struct PendingStart {
       }
     }
     attempt = -1;
-    return result.get();
+    StartEntry e = result.get();
+    state = std::make_shared<State>();  // the next pending start's reports start afresh
+    return e;
   }
   // Asks the worker to stop at its next progress call, without waiting.
   void stop_soon() {
@@ -447,12 +456,16 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
       state->last = p;
       return !state->stop.load();
     };
+    try {
+      pending.result = std::async(std::launch::async, [compute_start, o, k, state, before = std::move(before)] {
+        if (before) before();
+        if (state->stop.load()) throw Cancelled("coarse start not needed");
+        return compute_start(o, k);
+      });
+    } catch (const std::system_error&) {  // no thread to be had: computed here when needed
+      return false;
+    }
     pending.attempt = k;
-    pending.result = std::async(std::launch::async, [compute_start, o, k, state, before = std::move(before)] {
-      if (before) before();
-      if (state->stop.load()) throw Cancelled("coarse start not needed");
-      return compute_start(o, k);
-    });
     return true;
   };
   // Fast orders the working mesh for its solves (METIS: 1.7 s at 300k vertices); with a coarse
@@ -472,7 +485,11 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
       }
     };
     if (!prefetch_start(1, ordering)) {
-      order = std::async(std::launch::async, [work] { return fast_elimination_order(*work); });
+      try {
+        order = std::async(std::launch::async, [work] { return fast_elimination_order(*work); });
+      } catch (const std::system_error&) {  // no thread: the solver orders the mesh itself (the same order)
+        order = {};
+      }
     }
   } else if (starts) {
     prefetch_start(1, nullptr);
@@ -539,19 +556,25 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     prefetch_start(k + 1, nullptr);  // for the case this run ends with a pole
     DiffusionResult d = diffuse(*work, r.alpha, std::move(start), wmax, s);
     if (meets_requested_rule(d, opts.diffusion.tolerance) && classify(*work, d.values, r.tau).poles.empty()) {
-      pending.cancel();
+      const auto t_cancel = std::chrono::steady_clock::now();
+      pending.cancel();  // the next start is not needed; waiting for it to stop counts as start time
+      r.seconds_start += seconds_since(t_cancel);
       d.converged = true;
       r.diffusion = std::move(d);
       r.coarse_levels = cache.levels[k];
       from_start = true;
     }
   }
-  // A start still pending here is not needed (this one was empty, or no further attempt is
-  // allowed): it stops at its next progress call, and is waited for below.
+  // A start still pending here is not needed (start 0 was empty, so there are no attempts):
+  // it stops at its next progress call or coarsening pass, and is waited for below.
   pending.stop_soon();
   r.coarse_redone = starts && !from_start && r.coarse_attempts > 0;
   if (!from_start) r.diffusion = diffuse(*work, r.alpha, std::move(init.values), wmax, dopts);
-  pending.cancel();  // done before r is returned: the worker reads r.conn
+  {
+    const auto t_cancel = std::chrono::steady_clock::now();
+    pending.cancel();  // done before r is returned: the worker reads r.conn
+    r.seconds_start += seconds_since(t_cancel);
+  }
   r.seconds_diffusion = seconds_since(t_diffusion) - (r.seconds_start - first_start);  // starts apart
   if (r.intrinsic) {
     r.working_values = r.diffusion.values;

@@ -14,7 +14,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <atomic>
 #include <cstdlib>
+#include <thread>
 #include <string>
 
 using namespace hqd;
@@ -257,24 +259,42 @@ TEST(Coarsening, AnotherCoarseningFinishesWhereTheFirstEndsWithAPole) {
   for (const auto& loop : a.loops)
     EXPECT_GE(odd_path_measure(c, a.diffusion.values, loop.rungs), loop.weight - 1e-7);
 
-  // On one thread (HQD_THREADS=1) each start is computed after the run before it instead of
-  // beside it: the same starts, so the same run, bit for bit.
+  // With two threads the next start is computed on the second one, beside the run from the one
+  // before; on one (HQD_THREADS=1) after it: the same starts, so the same run, bit for bit.  The
+  // caller's callback is only ever called from the caller's thread.
   const char* was = std::getenv("HQD_THREADS");
   const std::string saved = was ? was : "";
-  setenv("HQD_THREADS", "1", 1);
-  const FoliateResult one = foliate(L.mesh, L.report, loops, on);
-  if (was) setenv("HQD_THREADS", saved.c_str(), 1);
-  else unsetenv("HQD_THREADS");
+  auto with_threads = [&](const char* n, const FoliateOptions& o) {
+    setenv("HQD_THREADS", n, 1);
+    FoliateResult x = foliate(L.mesh, L.report, loops, o);
+    if (was) setenv("HQD_THREADS", saved.c_str(), 1);
+    else unsetenv("HQD_THREADS");
+    return x;
+  };
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<int> calls{0}, elsewhere{0};
+  FoliateOptions watched = on;
+  watched.diffusion.progress = [&](const Progress&) {
+    ++calls;
+    if (std::this_thread::get_id() != caller) ++elsewhere;
+    return true;
+  };
+  const FoliateResult two = with_threads("2", watched);
+  const FoliateResult one = with_threads("1", on);
+  EXPECT_GT(calls.load(), 0);
+  EXPECT_EQ(elsewhere.load(), 0);
+  EXPECT_EQ(two.coarse_attempts, a.coarse_attempts);
   EXPECT_EQ(one.coarse_attempts, a.coarse_attempts);
-  EXPECT_EQ(one.coarse_levels, a.coarse_levels);
-  EXPECT_TRUE(one.diffusion.values == a.diffusion.values);
+  EXPECT_EQ(one.coarse_levels, two.coarse_levels);
+  EXPECT_TRUE(one.diffusion.values == two.diffusion.values);
+  EXPECT_TRUE(a.diffusion.values == two.diffusion.values);
 
   // Cancelled from the caller's callback during the first run from a start, while the next
-  // start is being computed on the second thread: the call throws Cancelled, and returns (the
-  // second thread is stopped and joined first).
+  // start may still be computed on the second thread: the call throws Cancelled, and returns
+  // (the second thread is stopped and joined first).
   FoliateOptions cancel = on;
   cancel.diffusion.progress = [](const Progress& p) { return p.stage != "stage1"; };
-  EXPECT_THROW(foliate(L.mesh, L.report, loops, cancel), Cancelled);
+  EXPECT_THROW(with_threads("2", cancel), Cancelled);
 }
 
 TEST(Coarsening, RefusesMismatchedSizes) {

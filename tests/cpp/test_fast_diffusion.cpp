@@ -420,8 +420,10 @@ TEST(FastDiffusion, StoppingAtStage2PolesReturnsWhatStage2Left) {
   EXPECT_EQ(cut.working_singularities.invalid_faces, 0);
   EXPECT_NEAR(cut.diffusion.energy, dirichlet_energy(whole.alpha, whole.diffusion.after_stage2),
               1e-12 * cut.diffusion.energy);
+}
 
-  // Where stage 2 leaves no pole, the option changes nothing (the torus, one loop).
+// Where stage 2 leaves no pole, stop_at_stage2_poles changes nothing (the torus, one loop).
+TEST(FastDiffusion, StoppingAtStage2PolesChangesNothingWithoutThem) {
   const auto torus = test::load_tri_mesh(generate_surface({1, 16}));
   const auto loops = automatic_loops(torus.mesh, build_connectivity(torus.mesh), 1, {});
   FoliateOptions plain = options(DiffusionSolver::Fast, 1e-7);

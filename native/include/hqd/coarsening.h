@@ -43,6 +43,7 @@
 #include "hqd/mesh.h"
 
 #include <array>
+#include <functional>
 #include <vector>
 
 namespace hqd {
@@ -52,6 +53,9 @@ struct CoarseningOptions {
   double level_ratio = 0.25;   ///< a level ends at this fraction of the previous level's vertices
   int max_levels = 8;
   double tight_relative = 1e-10;  ///< a corner of function i is tight at or below this times max |F_i|
+  /// Optional: polled after every pass over the vertices (a fraction of a second at 300k
+  /// vertices); returning false stops the coarsening with Cancelled.
+  std::function<bool()> keep_going;
 };
 
 /// One step of the coarsening, on the finest triangulation's edge ids.
@@ -81,7 +85,7 @@ struct Coarsening {
 };
 
 /// Coarsens `fine` (deterministic).  `functions` are #E edge functions, each valid on every face.
-/// \throw InvalidInput on sizes that do not match.
+/// \throw InvalidInput on sizes that do not match; Cancelled when opts.keep_going returns false.
 Coarsening coarsen_intrinsic(const Connectivity& fine, const std::vector<double>& length,
                              const std::vector<std::vector<double>>& functions, const CoarseningOptions& opts = {});
 

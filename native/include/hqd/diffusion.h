@@ -76,7 +76,8 @@ struct FastDiffusionOptions {
   /// Return as soon as stage 2 ends with a pole (unconverged, the values stage 2 left), for a
   /// run that is given up on a pole: from a coarse start, with no pole repair, stage 3 never
   /// removed a pole stages 1 and 2 had left (31 runs from starts measured, 13 with poles: the
-  /// poles after stage 2 were those at the end every time; docs/benchmarks.md).
+  /// poles after stage 2 were those at the end every time; docs/benchmarks.md).  Such a return
+  /// makes no pole repair and no fallback, whatever those options say.
   bool stop_at_stage2_poles = false;
   /// The whole-mesh solves' fill-reducing order, computed before the call by
   /// fast_elimination_order on the connectivity diffused on (the working triangulation, for
