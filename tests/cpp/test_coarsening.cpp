@@ -16,8 +16,10 @@
 #include <cmath>
 #include <atomic>
 #include <cstdlib>
+#include <mutex>
 #include <thread>
 #include <string>
+#include <vector>
 
 using namespace hqd;
 
@@ -273,25 +275,36 @@ TEST(Coarsening, AnotherCoarseningFinishesWhereTheFirstEndsWithAPole) {
   };
   const std::thread::id caller = std::this_thread::get_id();
   std::atomic<int> calls{0}, elsewhere{0};
+  std::mutex m;
+  std::vector<std::string> stages;  // the runs on the working mesh report stage1..3, the coarse ones "coarse"
   FoliateOptions watched = on;
-  watched.diffusion.progress = [&](const Progress&) {
+  watched.diffusion.progress = [&](const Progress& p) {
     ++calls;
     if (std::this_thread::get_id() != caller) ++elsewhere;
+    std::lock_guard<std::mutex> lock(m);
+    if (stages.empty() || stages.back() != p.stage) stages.push_back(p.stage);
     return true;
   };
   const FoliateResult two = with_threads("2", watched);
   const FoliateResult one = with_threads("1", on);
   EXPECT_GT(calls.load(), 0);
   EXPECT_EQ(elsewhere.load(), 0);
+  // A run from a start that keeps a pole through stage 2 is given up there: no stage-3 round
+  // before the last run (the one that finishes) begins.  (Here the runs before it report
+  // nothing at all: their stages 1 and 2 run only around the start's poles.)
+  const auto last_run = std::find(stages.rbegin(), stages.rend(), "stage1");
+  ASSERT_NE(last_run, stages.rend());
+  const std::vector<std::string> before(stages.begin(), last_run.base() - 1);
+  EXPECT_EQ(std::count(before.begin(), before.end(), "stage3"), 0) << "a failed run went on into stage 3";
   EXPECT_EQ(two.coarse_attempts, a.coarse_attempts);
   EXPECT_EQ(one.coarse_attempts, a.coarse_attempts);
   EXPECT_EQ(one.coarse_levels, two.coarse_levels);
   EXPECT_TRUE(one.diffusion.values == two.diffusion.values);
   EXPECT_TRUE(a.diffusion.values == two.diffusion.values);
 
-  // Cancelled from the caller's callback during the first run from a start, while the next
-  // start may still be computed on the second thread: the call throws Cancelled, and returns
-  // (the second thread is stopped and joined first).
+  // Cancelled from the caller's callback at the first stage-1 report (in the last run from a
+  // start, the first that reports), while the start after it is computed on the second thread:
+  // the call throws Cancelled, and returns (the second thread is stopped and joined first).
   FoliateOptions cancel = on;
   cancel.diffusion.progress = [](const Progress& p) { return p.stage != "stage1"; };
   EXPECT_THROW(with_threads("2", cancel), Cancelled);
