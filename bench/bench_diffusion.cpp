@@ -18,7 +18,8 @@
 // that mesh split S times at its edge midpoints (subdivide_midpoints; 4^S times the faces).
 // Fast runs take the coarse-to-fine start wherever it applies (FoliateOptions::coarse_to_fine);
 // --no-coarse-to-fine turns it off, for comparison, and --subdivision-only keeps only the
-// subdivision route (no intrinsic coarsening, FoliateOptions::coarse_intrinsic).
+// subdivision route (no intrinsic coarsening, FoliateOptions::coarse_intrinsic); with --no-escape
+// a run from a start is given up on any pole stage 2 leaves (FoliateOptions::escape_start_poles).
 // `scaling` uses the first automatic loop of each mesh; it prints a Markdown table of vertices,
 // moves, energy, seconds, poles and zeros per method.  `robustness` runs N automatic loop
 // configurations per mesh and counts how many end with poles under each method.
@@ -296,6 +297,7 @@ struct FastKnobs {
   int local_rounds = -1;           // --local-rounds N: FastDiffusionOptions::local_rounds (< 0: default)
   bool no_c2f = false;             // --no-coarse-to-fine: FoliateOptions::coarse_to_fine off
   bool subdivision_only = false;   // --subdivision-only: FoliateOptions::coarse_intrinsic off
+  bool no_escape = false;          // --no-escape: FoliateOptions::escape_start_poles off
   bool uv = false;                 // --uv (series): also time the natural coordinates
 };
 
@@ -318,6 +320,7 @@ FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap,
   o.triangulation = g_triangulation;
   o.coarse_to_fine = !k.no_c2f;
   o.coarse_intrinsic = !k.subdivision_only;
+  o.escape_start_poles = !k.no_escape;
   return o;
 }
 
@@ -410,7 +413,7 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--stage1-tol T] [--cap MOVES] "
-                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--local-rounds N] [--no-coarse-to-fine] [--subdivision-only] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--local-rounds N] [--no-coarse-to-fine] [--subdivision-only] [--no-escape] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -441,6 +444,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-pole-repair")) k.no_pole_repair = true;
     else if (!std::strcmp(argv[i], "--no-local")) k.no_local = true;
     else if (!std::strcmp(argv[i], "--no-coarse-to-fine")) k.no_c2f = true;
+    else if (!std::strcmp(argv[i], "--no-escape")) k.no_escape = true;
     else if (!std::strcmp(argv[i], "--subdivision-only")) k.subdivision_only = true;
     else if (!std::strcmp(argv[i], "--local-rounds") && i + 1 < argc) k.local_rounds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--loops") && i + 1 < argc) g_loops = argv[++i];

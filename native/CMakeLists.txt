@@ -12,6 +12,7 @@ add_library(hqd
   src/graph_search.cpp
   src/diffusion.cpp
   src/fast_diffusion.cpp
+  src/pole_escape.cpp
   src/pole_repair.cpp
   src/pipeline.cpp
   src/subdivision.cpp

@@ -8,7 +8,7 @@ add_library(hqd_test_support STATIC cpp/support.cpp)
 target_link_libraries(hqd_test_support PUBLIC hqd GTest::gtest)
 target_compile_definitions(hqd_test_support PUBLIC HQD_SHARED_MESHES="${HQD_SHARED_MESHES}")
 
-foreach(name mesh_io loops foliation diffusion fast_diffusion pole_repair wrong_moves uv_output natural_coords auto_loops configurations intrinsic uv_transfer subdivision coarsening)
+foreach(name mesh_io loops foliation diffusion fast_diffusion pole_repair pole_escape wrong_moves uv_output natural_coords auto_loops configurations intrinsic uv_transfer subdivision coarsening)
   add_executable(test_${name} cpp/test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE hqd_test_support GTest::gtest_main)
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1800)

@@ -2,6 +2,7 @@
 
 #include "hqd/errors.h"
 #include "hqd/foliation.h"
+#include "hqd/pole_escape.h"
 #include "hqd/pole_repair.h"
 
 #include <Eigen/Sparse>
@@ -638,6 +639,11 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     r.stages[1] = w.stages[1];
     if (opts.keep_stage_values) r.after_stage2 = F0;
   }
+  if (opts.fast.escape_stage2_poles) {
+    const PoleEscapeResult e = escape_poles(c, alpha, F0, tau);
+    r.escaped_poles = e.escaped;
+    moves += e.moves;
+  }
   if (opts.fast.stop_at_stage2_poles && !classify(c, F0, tau).poles.empty()) {
     r.rounds = 0;
     r.solves = stepper.solves();
@@ -780,6 +786,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     p.solve_seconds = solve_seconds;
     p.fell_back = true;
     p.pole_repairs = r.pole_repairs;
+    p.escaped_poles = r.escaped_poles;
     p.local_rounds = r.local_rounds;
     return p;
   }

@@ -546,8 +546,11 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     // No pole repair from a coarse start either (coarse_options): a pole it leaves stuck is
     // redone from F(0), where the repair runs as before.
     s.fast.pole_repair_passes = 0;
-    // Nor does stage 3 remove a pole stages 1 and 2 leave (31 runs measured): such a run is
-    // given up there, before its rounds (botijo_41k's pants: 2.9 s of rounds in two attempts).
+    // A pole stages 1 and 2 leave beside the zeros a flip put there is taken away by a few
+    // Whitehead moves where they can (pole_escape.h).  Stage 3 does not remove one either (31
+    // runs measured): a run with a pole left is given up there, before its rounds (botijo_41k's
+    // pants: 2.9 s of rounds in two attempts).
+    s.fast.escape_stage2_poles = opts.escape_start_poles;
     s.fast.stop_at_stage2_poles = true;
     // From a start the rounds are few (0 to 5 on the meshes measured); a run still going after
     // kStartRounds is one that will not finish pole-free, and is cut short (wheel_28k: 12 s lost

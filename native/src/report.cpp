@@ -54,6 +54,7 @@ nlohmann::json foliate_report_json(const TriMesh& mesh, const MeshReport& report
                         {"rounds", d.rounds},
                         {"fell_back_to_whitehead", d.fell_back},
                         {"pole_repairs", d.pole_repairs},
+                        {"escaped_poles", d.escaped_poles},
                         {"local_rounds", d.local_rounds},
                         {"coarse_levels", r.coarse_levels},
                         {"coarse_redone", r.coarse_redone},

@@ -219,12 +219,14 @@ TEST(Coarsening, ProlongedRandomFoliationsAreValid) {
 TEST(Coarsening, AStartThatEndsWithAPoleIsRedoneFromF0) {
   // Genus 4, its automatic handle loops, the first coarsening alone: a coarse level leaves a pole
   // stuck, the fine run from the start cannot lead it away without the pole repair (which a
-  // coarse start never makes: docs/algorithm-notes.md Sec. 14), so it is redone from F(0) and
-  // ends exactly where F(0) does.
+  // coarse start never makes: docs/algorithm-notes.md Sec. 14) or the escape (off here; it takes
+  // this pole away: PoleEscape tests), so it is redone from F(0) and ends exactly where F(0)
+  // does.
   const auto L = test::load_tri_mesh(generate_surface({4, 30}));
   const auto loops = automatic_loops(L.mesh, build_connectivity(L.mesh), 4, {});
   FoliateOptions on, off;
   on.coarse_attempts = 1;
+  on.escape_start_poles = false;
   off.coarse_to_fine = false;
   const FoliateResult a = foliate(L.mesh, L.report, loops, on);
   const FoliateResult b = foliate(L.mesh, L.report, loops, off);
@@ -236,13 +238,14 @@ TEST(Coarsening, AStartThatEndsWithAPoleIsRedoneFromF0) {
   EXPECT_EQ(a.diffusion.energy, b.diffusion.energy);
 }
 
-// The same case with the other coarsenings tried (FoliateOptions::coarse_attempts, default):
-// the second one's start finishes pole-free, at F(0)'s energy, with the zeros of total index
-// 4 - 4g and every loop's class-test measure still its weight.
+// The same case with the other coarsenings tried (FoliateOptions::coarse_attempts, default;
+// the escape off): the second one's start finishes pole-free, at F(0)'s energy, with the zeros
+// of total index 4 - 4g and every loop's class-test measure still its weight.
 TEST(Coarsening, AnotherCoarseningFinishesWhereTheFirstEndsWithAPole) {
   const auto L = test::load_tri_mesh(generate_surface({4, 30}));
   const auto loops = automatic_loops(L.mesh, build_connectivity(L.mesh), 4, {});
   FoliateOptions on, off;
+  on.escape_start_poles = false;
   off.coarse_to_fine = false;
   const FoliateResult a = foliate(L.mesh, L.report, loops, on);
   const FoliateResult b = foliate(L.mesh, L.report, loops, off);

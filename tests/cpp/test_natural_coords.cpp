@@ -506,6 +506,9 @@ TEST(NaturalCoords, ALevelSeamArcTakesItsSignFromTheHolonomy) {
     FoliateOptions o;
     o.triangulation = Triangulation::Clamp;
     o.diffusion.tolerance = 1e-4;
+    // The run as the case was found: with the escape (pole_escape.h) it ends elsewhere, at a
+    // 0.5% lower energy with 4 zeros, and the map is good (qc_mean 1.054, 2 flipped faces).
+    o.escape_start_poles = false;
     y.f = foliate(y.loaded.mesh, y.loaded.report, {loops.at(0)}, o);
     return y;
   });

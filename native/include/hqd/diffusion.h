@@ -79,6 +79,10 @@ struct FastDiffusionOptions {
   /// poles after stage 2 were those at the end every time; docs/benchmarks.md).  Such a return
   /// makes no pole repair and no fallback, whatever those options say.
   bool stop_at_stage2_poles = false;
+  /// Before that (and before stage 3), take the poles stage 2 left away where a few Whitehead
+  /// moves can, the energy allowed to rise on the way (pole_escape.h; class-preserving).  For
+  /// the runs from coarse starts, whose poles sit beside zeros a flip put there.
+  bool escape_stage2_poles = false;
   /// The whole-mesh solves' fill-reducing order, computed before the call by
   /// fast_elimination_order on the connectivity diffused on (the working triangulation, for
   /// foliate(): the pipeline does this itself, on another thread), as each vertex's position.
@@ -170,6 +174,7 @@ struct DiffusionResult {
   double solve_seconds = 0.0;       ///< assembling, factorizing and solving
   bool fell_back = false;           ///< Fast ended unconverged or with a pole and was redone by Whitehead
   int pole_repairs = 0;             ///< disks replaced by pole_repair.h
+  int escaped_poles = 0;            ///< poles after stage 2 taken away by pole_escape.h
   int local_rounds = 0;             ///< rounds that solved a patch only (FastDiffusionOptions::local_rounds)
   /// Position of each vertex in the whole mesh's fill-reducing elimination order of the solves
   /// (nested dissection with METIS), for other solves on the same vertex graph

@@ -32,8 +32,10 @@
 // quarter of the vertices down to 200, each diffused from the one below, prolonged back.  Values
 // carried across flips can show pole-zero pairs on one leaf, and a coarse run can leave a pole
 // stuck, so a start with poles runs stages 1 and 2 within 6 rings of them
-// (DiffusionOptions::start_region).  No run from a coarse start makes a pole repair (its disk can
-// change the class where it cannot tell leaves apart, pole_repair.h): one that ends with a pole
+// (DiffusionOptions::start_region); a pole they leave is taken away by a few Whitehead moves
+// where that can be done (pole_escape.h, `escape_start_poles`).  No run from a coarse start
+// makes a pole repair (its disk can change the class where it cannot tell leaves apart,
+// pole_repair.h): one that keeps a pole tries the next coarsening, and after the last it
 // is redone from F(0) as before (tests/cpp/test_coarsening.cpp, docs/algorithm-notes.md Sec. 14).  The start is computed once per call (Auto's clamped redo
 // reuses it).  `coarse_levels` reports it.
 // `Triangulation::Auto` (the default) is IntrinsicDelaunay; when its diffusion leaves poles it
@@ -84,6 +86,10 @@ struct FoliateOptions {
   /// of the same class; only where pole-zero pairs are carried changes.  A coarsening that gives
   /// no start ends the attempts.  Values below 1 mean 1 (coarse_to_fine = false: none).
   int coarse_attempts = 4;
+  /// A run from a start takes the poles its stages 1 and 2 leave away where a few Whitehead
+  /// moves can, the energy allowed to rise on the way (pole_escape.h: class-preserving), before
+  /// it is given up on them.  False: given up on any pole (for comparison).
+  bool escape_start_poles = true;
 };
 
 struct FoliateResult {
