@@ -639,12 +639,15 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     r.stages[1] = w.stages[1];
     if (opts.keep_stage_values) r.after_stage2 = F0;
   }
-  if (opts.fast.escape_stage2_poles) {
+  bool stage2_poles = (opts.fast.escape_stage2_poles || opts.fast.stop_at_stage2_poles) &&
+                      !classify(c, F0, tau).poles.empty();
+  if (stage2_poles && opts.fast.escape_stage2_poles && !opts.pole_free_start) {
     const PoleEscapeResult e = escape_poles(c, alpha, F0, tau);
     r.escaped_poles = e.escaped;
-    moves += e.moves;
+    moves += e.moves;  // counted with stage 3's
+    if (e.escaped > 0) stage2_poles = !classify(c, F0, tau).poles.empty();
   }
-  if (opts.fast.stop_at_stage2_poles && !classify(c, F0, tau).poles.empty()) {
+  if (opts.fast.stop_at_stage2_poles && stage2_poles) {
     r.rounds = 0;
     r.solves = stepper.solves();
     r.solve_seconds = solve_seconds;

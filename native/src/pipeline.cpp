@@ -67,6 +67,9 @@ DiffusionOptions coarse_options(const FoliateOptions& opts) {
   // to an energy 9e-4 below the one both solvers reach from F(0).  A stuck pole is left to the
   // next finer level's stages 1 and 2 instead (docs/algorithm-notes.md Sec. 14).
   d.fast.pole_repair_passes = 0;
+  // Nor the escape (pole_escape.h): with it deckel_5k got a start whose fine run failed, 0.45 s
+  // later (docs/benchmarks.md, "Stuck poles escaped").
+  d.fast.escape_stage2_poles = false;
   d.fast.elimination_order.clear();  // the caller's is for the mesh itself, not its coarse levels
   d.loop_odd_edges.clear();
   d.class_reference.clear();

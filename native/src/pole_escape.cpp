@@ -25,13 +25,13 @@ class Escape {
     gather();
     path_ = 0;
     save_.clear();
-    left_ = opts_.max_sequences;
+    left_ = opts_.max_moves_tried;
     bool found = false;
     for (int depth = 1; depth <= opts_.max_moves && !found && left_ > 0; ++depth) found = search(depth, true);
     for (int v : seen_) ring_[v] = -1;
     return found ? path_ : 0;
   }
-  long long tried() const { return tried_; }
+  long long moves_tried() const { return tried_; }
 
  private:
   // The vertices within radius + 1 rings (ring_ holds their distance), the movable ones (within
@@ -147,15 +147,16 @@ PoleEscapeResult escape_poles(const Connectivity& c, const std::vector<double>& 
   std::vector<int> poles;
   for (const Singularity& s : classify(c, F, tau).poles)
     if (!s.is_face) poles.push_back(s.id);
-  r.poles_before = static_cast<int>(poles.size());
-  if (poles.empty() || opts.max_moves < 1 || opts.radius < 1) return r;
+  r.poles_before = r.poles_left = static_cast<int>(poles.size());
+  if (poles.empty() || opts.max_moves < 1 || opts.radius < 1 || r.poles_before > opts.max_poles) return r;
   Escape e(c, alpha, F, tau, opts);
   for (int p : poles)
     if (vertex_index(c, F, p, tau) > 0) r.moves += e.run(p);  // else taken by an earlier sequence
-  r.tried = e.tried();
-  int left = 0;
-  for (int p : poles) left += vertex_index(c, F, p, tau) > 0 ? 1 : 0;
-  r.escaped = r.poles_before - left;
+  r.moves_tried = e.moves_tried();
+  // A sequence leaves no pole near its own and changes no index elsewhere: no new pole.
+  r.poles_left = 0;
+  for (int p : poles) r.poles_left += vertex_index(c, F, p, tau) > 0 ? 1 : 0;
+  r.escaped = r.poles_before - r.poles_left;
   return r;
 }
 

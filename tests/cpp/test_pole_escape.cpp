@@ -88,10 +88,13 @@ TEST(PoleEscape, TakesTheFirstStartsPoleAwayOnGenus4) {
   EXPECT_EQ(r.escaped, r.poles_before);
   EXPECT_GT(r.moves, 0);
   EXPECT_LE(r.moves, eo.max_moves * r.poles_before);
+  EXPECT_EQ(r.poles_left, 0);
   const Classification after = classify(wc, F, a.tau);
   EXPECT_TRUE(after.poles.empty());
   EXPECT_EQ(after.invalid_faces, 0);
-  EXPECT_EQ(after.index_sum, 4 - 4 * 4);
+  int zeros = 0;
+  for (const auto& z : after.zeros) zeros += z.index;
+  EXPECT_EQ(zeros, 4 - 4 * 4);
   for (double x : F) ASSERT_TRUE(std::isfinite(x) && x >= 0.0);
   // The class test (a necessary one: on a state that is not harmonic the edge paths' minimum
   // only bounds the measure from above, docs/algorithm-notes.md Sec. 4): no loop's measure below
@@ -113,16 +116,30 @@ TEST(PoleEscape, TakesTheFirstStartsPoleAwayOnGenus4) {
     }
   EXPECT_GT(changed, 0);
 
-  // Deterministic; and with no sequence to be tried, nothing moves.
+  // Deterministic.  With fewer moves to try than the search needed, or sequences one move too
+  // short, nothing is found and every value is restored bit for bit.
   std::vector<double> again = F2;
   escape_poles(wc, a.alpha, again, a.tau, eo);
   EXPECT_TRUE(again == F);
-  std::vector<double> untouched = F2;
-  PoleEscapeOptions none;
-  none.max_sequences = 0;
-  const PoleEscapeResult z = escape_poles(wc, a.alpha, untouched, a.tau, none);
-  EXPECT_EQ(z.escaped, 0);
-  EXPECT_TRUE(untouched == F2);
+  ASSERT_GT(r.moves_tried, 0);
+  for (long long budget = 0; budget <= r.moves_tried; ++budget) {
+    std::vector<double> G = F2;
+    PoleEscapeOptions o = eo;
+    o.max_moves_tried = budget;
+    const PoleEscapeResult x = escape_poles(wc, a.alpha, G, a.tau, o);
+    if (budget < r.moves_tried) {
+      EXPECT_EQ(x.escaped, 0) << "budget " << budget;
+      EXPECT_TRUE(G == F2) << "budget " << budget;
+    } else {
+      EXPECT_EQ(x.escaped, r.escaped);
+      EXPECT_TRUE(G == F);
+    }
+  }
+  std::vector<double> G = F2;
+  PoleEscapeOptions shorter = eo;
+  shorter.max_moves = r.moves - 1;
+  EXPECT_EQ(escape_poles(wc, a.alpha, G, a.tau, shorter).escaped, 0);
+  EXPECT_TRUE(G == F2);
 }
 
 TEST(PoleEscape, RefusesMismatchedSizes) {

@@ -174,7 +174,8 @@ struct DiffusionResult {
   double solve_seconds = 0.0;       ///< assembling, factorizing and solving
   bool fell_back = false;           ///< Fast ended unconverged or with a pole and was redone by Whitehead
   int pole_repairs = 0;             ///< disks replaced by pole_repair.h
-  int escaped_poles = 0;            ///< poles after stage 2 taken away by pole_escape.h
+  int escaped_poles = 0;            ///< poles after stage 2 taken away by pole_escape.h (its
+                                    ///< moves count in `moves`, with stage 3's; kept by a fallback)
   int local_rounds = 0;             ///< rounds that solved a patch only (FastDiffusionOptions::local_rounds)
   /// Position of each vertex in the whole mesh's fill-reducing elimination order of the solves
   /// (nested dissection with METIS), for other solves on the same vertex graph

@@ -14,24 +14,25 @@
 // every face stays valid (ALGORITHM.md Sec. 3; Zhao, Wang & Wang Sec. 4.2, after Gortler and
 // Thurston).  So a sequence of such moves that ends with no pole is a class-preserving way out.
 // The search, for each vertex pole p in turn:
-//   - moves at p and the vertices within `radius` rings of it, the first one at a neighbour (p
-//     itself is stuck: only its neighbours' moves change its corners);
+//   - moves at p and the vertices within `radius` rings of it, the first one at a neighbour (p,
+//     with one tight corner, cannot move until a neighbour's move changes its corners);
 //   - at each vertex each sector that may decrease, with the step that is optimal for that
 //     sector (when it lowers the energy and comes before the first event), then the step to the
 //     first event;
 //   - sequences of 1, 2, ... up to `max_moves` moves, depth first, nearest vertices first, until
 //     no vertex within radius + 1 rings of p and no face at a vertex within `radius` rings has a
 //     positive index (the moves change no other index: the index sum being fixed, the pole has
-//     been cancelled against zeros, not moved away), or `max_sequences` are spent.
+//     been cancelled against zeros, not moved away), or `max_moves_tried` are spent.
 // A sequence found is applied; the values of every other edge are untouched.  The energy may be
 // higher than before (the diffusion lowers it again from there).
 //
 // Measured (docs/benchmarks.md, "Stuck poles escaped"): the runs from coarse starts that kept a
 // pole after stage 2 on gen:2:70, gen:2:55, gen:4:25 and gen:4:30 with their handle loops and on
 // sculpt_6k: two or three moves each, and the runs then finish pole-free at the energy the other
-// coarsenings or F(0) reach.  Not found: for 7 of 8 poles of 3holes_15k's starts, nor for poles
-// far from any zero (the stuck poles of the literal Algorithm 2, wheel_28k's), which the pole
-// repair (pole_repair.h) is for.
+// coarsenings or F(0) reach.  Not found: for 7 of 8 poles of 3holes_15k's starts and for the pole
+// of gen:2:224's first start, nor for poles far from any zero (the stuck poles of the literal
+// Algorithm 2, wheel_28k's), which the pole repair (pole_repair.h) is for.  The first sequence
+// found is taken, not the one of lowest energy.
 #pragma once
 
 #include "hqd/mesh.h"
@@ -41,16 +42,20 @@
 namespace hqd {
 
 struct PoleEscapeOptions {
-  int max_moves = 3;              ///< longest sequence tried
-  int radius = 1;                 ///< moves at vertices within this many rings of the pole
-  long long max_sequences = 20000;  ///< sequences tried per pole before it is left as it is
+  int max_moves = 3;  ///< longest sequence tried
+  int radius = 1;     ///< moves at vertices within this many rings of the pole
+  /// Moves tried per pole (each applied and undone; a deeper pass tries its prefixes again)
+  /// before the pole is left as it is.
+  long long max_moves_tried = 20000;
+  int max_poles = 100;  ///< more vertex poles than this: nothing is tried (the run failed elsewhere)
 };
 
 struct PoleEscapeResult {
-  int poles_before = 0;     ///< vertex poles of F on entry
-  int escaped = 0;          ///< of them, cancelled by a sequence (one sequence can take two)
-  int moves = 0;            ///< moves applied, over all sequences
-  long long tried = 0;      ///< sequences tried, over all poles
+  int poles_before = 0;      ///< vertex poles of F on entry
+  int escaped = 0;           ///< of them, cancelled by a sequence (one sequence can take two)
+  int poles_left = 0;        ///< vertex poles of F on return
+  int moves = 0;             ///< moves applied, over all sequences
+  long long moves_tried = 0;  ///< over all poles
 };
 
 /// Searches and applies, in place, a short sequence of valid Whitehead moves around every vertex
