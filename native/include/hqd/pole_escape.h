@@ -29,8 +29,8 @@
 // Measured (docs/benchmarks.md, "Stuck poles escaped"): the runs from coarse starts that kept a
 // pole after stage 2 on gen:2:70, gen:2:55, gen:4:25 and gen:4:30 with their handle loops and on
 // sculpt_6k: two or three moves each, and the runs then finish pole-free at the energy the other
-// coarsenings or F(0) reach (gen:2:224's first start is still given up).  Not found: for 7 of
-// 8 poles of 3holes_15k's starts, nor for poles far from any zero (the stuck poles of the literal
+// coarsenings or F(0) reach.  Not found: for 7 of 8 poles of 3holes_15k's starts and for the
+// pole of gen:2:224's first start, nor for poles far from any zero (the stuck poles of the literal
 // Algorithm 2, wheel_28k's), which the pole repair (pole_repair.h) is for.  The first sequence
 // found is taken, not the one of lowest energy.
 #pragma once
