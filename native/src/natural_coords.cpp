@@ -1088,14 +1088,111 @@ struct Stages {
   double uv_scale = 0.0;         // diagonal of the UV bounding box
   VMethod method = VMethod::Lsq;
   double dual_closure = 0.0;     // VMethod::Dual: DualV::closure
+  int v_solves = 0;              // 1 if v was solved (not carried over from an earlier run)
 };
+
+// v of an earlier run on the same working mesh, carried into this run's charts instead of solved
+// again.  Moving a split zero's anchor to another corner of its face changes only which tripod
+// edge joins the cut: the working faces, their lengths and the collapsed faces stay, so the lsq
+// energy and the space of v that meet the seam constraints (sections of the same double cover)
+// stay, and so does their minimiser; only the charts it is written in change.  Each face's two
+// charts differ by z -> s z + c: walking the faces across this run's uncut edges from face 0
+// (c = 0 there, the earlier run's gauge), each face's (s, c) follows from the two corners it
+// shares with the face before it, and is checked on every corner of every face (u too) within
+// `tol`.  Fills v and the arcs' offsets cv; false (nothing usable) if a check fails or the
+// meshes differ, and the caller solves.
+bool transfer_v(const Stages& prev, const Working& w, const Disk& disk, const std::vector<char>& cut,
+                const std::vector<double>& u, std::vector<Arc>& arcs, double tol, std::vector<double>& v) {
+  const Connectivity& c = w.conn;
+  const Connectivity& pc = prev.w.conn;
+  if (pc.n_vertices != c.n_vertices || pc.n_faces != c.n_faces || pc.face_vertices != c.face_vertices ||
+      prev.w.length != w.length || prev.w.collapsed != w.collapsed)
+    return false;
+  const int nf = c.n_faces;
+  std::vector<double> sign(nf, 0.0), shift_u(nf, 0.0), shift_v(nf, 0.0);
+  std::vector<char> known(disk.n, 0);
+  v.assign(disk.n, 0.0);
+  // (s, c) of face g from two of its corners whose new values are known; then every corner checked.
+  auto settle = [&](int g, int ia, int ib) {
+    const Uv& oa = prev.z[prev.disk.corner[g][ia]];
+    const Uv& ob = prev.z[prev.disk.corner[g][ib]];
+    const int na = disk.corner[g][ia], nb = disk.corner[g][ib];
+    const double du_new = u[na] - u[nb], dv_new = v[na] - v[nb];
+    const double dot = du_new * (oa[0] - ob[0]) + dv_new * (oa[1] - ob[1]);
+    if (!(std::abs(dot) > 0.0)) return false;
+    sign[g] = dot > 0.0 ? 1.0 : -1.0;
+    shift_u[g] = u[na] - sign[g] * oa[0];
+    shift_v[g] = v[na] - sign[g] * oa[1];
+    return true;
+  };
+  auto check = [&](int g) {
+    for (int i = 0; i < 3; ++i) {
+      const Uv& o = prev.z[prev.disk.corner[g][i]];
+      const int d = disk.corner[g][i];
+      const double vn = sign[g] * o[1] + shift_v[g];
+      if (!(std::abs(u[d] - (sign[g] * o[0] + shift_u[g])) <= tol)) return false;
+      if (!known[d]) {
+        v[d] = vn;
+        known[d] = 1;
+      } else if (!(std::abs(v[d] - vn) <= tol)) {
+        return false;
+      }
+    }
+    return true;
+  };
+  // Face 0: s from u (its corner pair of widest u span), c = 0 for v.
+  {
+    int ia = 0, ib = 1;
+    double best = -1.0;
+    for (int i = 0; i < 3; ++i) {
+      const double span = std::abs(prev.z[prev.disk.corner[0][i]][0] - prev.z[prev.disk.corner[0][(i + 1) % 3]][0]);
+      if (span > best) best = span, ia = i, ib = (i + 1) % 3;
+    }
+    const Uv& oa = prev.z[prev.disk.corner[0][ia]];
+    const Uv& ob = prev.z[prev.disk.corner[0][ib]];
+    const double dot = (u[disk.corner[0][ia]] - u[disk.corner[0][ib]]) * (oa[0] - ob[0]);
+    if (!(std::abs(dot) > 0.0)) return false;
+    sign[0] = dot > 0.0 ? 1.0 : -1.0;
+    shift_u[0] = u[disk.corner[0][ia]] - sign[0] * oa[0];
+    shift_v[0] = 0.0;
+    if (!check(0)) return false;
+  }
+  std::vector<char> seen(nf, 0);
+  seen[0] = 1;
+  std::vector<int> queue{0};
+  for (size_t qi = 0; qi < queue.size(); ++qi) {
+    const int f = queue[qi];
+    for (int k = 0; k < 3; ++k) {
+      const int e = c.face_edges[f][k];
+      if (cut[e]) continue;
+      const int g = other_face(c, e, f);
+      if (seen[g]) continue;
+      seen[g] = 1;
+      const int ia = corner_of(c, g, c.edge_vertices[e][0]), ib = corner_of(c, g, c.edge_vertices[e][1]);
+      if (ia < 0 || ib < 0 || !known[disk.corner[g][ia]] || !known[disk.corner[g][ib]]) return false;
+      if (!settle(g, ia, ib) || !check(g)) return false;
+      queue.push_back(g);
+    }
+  }
+  if (static_cast<int>(queue.size()) != nf) return false;
+  for (int f = 0; f < nf; ++f)  // the corners the walk reached a second time, across uncut edges
+    if (!check(f)) return false;
+  for (Arc& a : arcs) {
+    double sum = 0.0;
+    for (const Pair& pr : a.pairs) sum += v[pr.right] - a.sign * v[pr.left];
+    a.cv = sum / static_cast<double>(a.pairs.size());
+    for (const Pair& pr : a.pairs)
+      if (!(std::abs(v[pr.right] - (a.sign * v[pr.left] + a.cv)) <= tol)) return false;
+  }
+  return true;
+}
 
 // alpha: #E_in Hodge-star weights (used by VMethod::Dual only).
 Stages run_stages(const Connectivity& conn, const std::vector<double>& len, const std::vector<double>& F,
                   const std::vector<ZeroPoint>& zeros, double tau, double tol, double Fmax, VMethod method,
                   const std::vector<double>& alpha, const std::vector<std::array<int, 3>>& collapsed,
                   const std::vector<Hanging>& hanging, const std::vector<char>& keep,
-                  const std::vector<int>& vertex_order) {
+                  const std::vector<int>& vertex_order, const Stages* reuse = nullptr) {
   Stages s;
   s.method = method;
   s.w = build_working(conn, len, F, zeros, collapsed, hanging);
@@ -1131,7 +1228,13 @@ Stages run_stages(const Connectivity& conn, const std::vector<double>& len, cons
                       std::to_string(s.u_transition / Fmax) + " of max F");
   std::vector<double> v;
   if (method == VMethod::Lsq) {
-    v = solve_v(w, s.disk, u, s.arcs, vertex_order);
+    double span = 0.0;  // of the earlier run's UVs: the transfer's checks are relative to it
+    if (reuse)
+      for (const Uv& q : reuse->z) span = std::max({span, std::abs(q[0]), std::abs(q[1])});
+    if (!(reuse && reuse->method == VMethod::Lsq && transfer_v(*reuse, w, s.disk, s.cut, u, s.arcs, 1e-9 * span, v))) {
+      v = solve_v(w, s.disk, u, s.arcs, vertex_order);
+      s.v_solves = 1;
+    }
   } else {
     std::vector<double> alpha_w(wc.n_edges, 0.0);  // tripod edges: no dual flux
     std::copy(alpha.begin(), alpha.end(), alpha_w.begin());
@@ -1767,6 +1870,7 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
   // ---- stages 1-4 (decisions on the exact lsq coordinates) ---------------------------------
   const double tol = opts.consistency_tolerance * Fmax;
   Stages st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, {}, {}, keep, opts.vertex_order);
+  out.v_solves = st.v_solves;
 
   // ---- coincident zeros: one zero of the summed index at one input vertex -----------------
   // Each group is placed at one input vertex: the face zeros of a group share their anchor.
@@ -1985,9 +2089,13 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
   // The sub-triangles between that point and the shared edge (or the merged zero vertex) are
   // segments in the flat metric (a saddle connection of length 0): no v energy there.  The
   // coincidences stay: the holonomy forces them.
-  if (changed || !collapsed.empty() || !hanging.empty() || opts.v_method != VMethod::Lsq)
+  // Where only single zeros' anchors moved, the lsq problem is the same and its v is carried over
+  // (transfer_v) instead of solved again.
+  if (changed || !collapsed.empty() || !hanging.empty() || opts.v_method != VMethod::Lsq) {
     st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, opts.v_method, alpha, collapsed, hanging, keep,
-                    opts.vertex_order);
+                    opts.vertex_order, opts.reuse_v_solve ? &st : nullptr);
+    out.v_solves += st.v_solves;
+  }
   const Working& w = st.w;
   const Connectivity& wc = w.conn;
   const Disk& disk = st.disk;

@@ -117,7 +117,8 @@ nlohmann::json uv_report_json(const NaturalCoordsResult& nc, const std::string& 
           {"seam_transition_error_max", m.seam_transition_error_max},
           {"area_distortion", m.area_distortion},
           {"zeros", zeros},
-          {"cut_euler_characteristic", nc.cut.euler_characteristic}};
+          {"cut_euler_characteristic", nc.cut.euler_characteristic},
+          {"v_solves", nc.v_solves}};
 }
 
 const char* diffusion_method_name(DiffusionMethod m) { return m == DiffusionMethod::Gtp ? "gtp" : "three-step"; }

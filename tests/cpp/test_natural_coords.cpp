@@ -755,6 +755,44 @@ const Foliated* case_foliation(const Case& cs) {
   });
 }
 
+// Where the output stage moves single zeros to other anchors, the coordinates are computed again
+// in the new cut's charts, with v carried over from the first solve (reuse_v_solve): the same
+// lsq problem, so the same map as solving it again -- up to v's constant, which the seam
+// constraints leave free -- with one factorization fewer.  `carried` is the default run.
+void expect_carried_v_is_the_second_solve(const Foliated& x, const NaturalCoordsResult& carried) {
+  NaturalCoordsOptions o;
+  o.reuse_v_solve = false;
+  const NaturalCoordsResult solved = run(x, VMethod::Lsq, o);
+  ASSERT_EQ(carried.corner_uv.size(), solved.corner_uv.size());
+  EXPECT_EQ(carried.seam_edges, solved.seam_edges);
+  bool merged = false;
+  for (const OutputZero& z : carried.output_zeros) merged = merged || z.members.size() > 1;
+  // Solved twice without a merge: only anchors moved, so v must have been carried over.
+  if (!merged && solved.v_solves == 2) EXPECT_EQ(carried.v_solves, 1);
+  else EXPECT_EQ(carried.v_solves, solved.v_solves);
+  // The constant between them (their v gauges), then every corner against it.
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300}, shift[2] = {0.0, 0.0};
+  for (size_t f = 0; f < solved.corner_uv.size(); ++f)
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 2; ++k) {
+        lo[k] = std::min(lo[k], solved.corner_uv[f][i][k]);
+        hi[k] = std::max(hi[k], solved.corner_uv[f][i][k]);
+        shift[k] += (carried.corner_uv[f][i][k] - solved.corner_uv[f][i][k]) / (3.0 * solved.corner_uv.size());
+      }
+  const double diagonal = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
+  double worst = 0.0;
+  for (size_t f = 0; f < solved.corner_uv.size(); ++f)
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 2; ++k)
+        worst = std::max(worst, std::abs(carried.corner_uv[f][i][k] - solved.corner_uv[f][i][k] - shift[k]));
+  EXPECT_LT(worst, 1e-9 * diagonal);
+  EXPECT_LT(std::abs(shift[0]), 1e-9 * diagonal);  // u is integrated the same way in both
+  EXPECT_NEAR(carried.metrics.qc_mean, solved.metrics.qc_mean, 1e-9);
+  EXPECT_EQ(carried.metrics.flipped_faces, solved.metrics.flipped_faces);
+  std::cout << "  v solves " << carried.v_solves << " against " << solved.v_solves << ", largest corner difference "
+            << worst / diagonal << " of the UV diagonal\n";
+}
+
 TEST_P(GenusCases, SeamlessDiskThroughAllZeros) {
   const Case& cs = GetParam();
   const Foliated* x = case_foliation(cs);
@@ -799,6 +837,7 @@ TEST_P(GenusCases, SeamlessDiskThroughAllZeros) {
             << r.seam_arcs.size() << " arcs, ratio-1 " << m.seam_length_ratio_max - 1.0 << ", transition "
             << m.seam_transition_error_max << ", area distortion " << m.area_distortion << "; foliation "
             << f.seconds_total << " s, natural coordinates " << seconds << " s\n";
+  expect_carried_v_is_the_second_solve(*x, r);
 }
 
 // The paper's v (Algorithm 3) on the same foliations: the same topology (disk cut through
@@ -1295,4 +1334,7 @@ TEST(NaturalCoords, TheReportSaysWhereTheTimeWent) {
   EXPECT_LE(start + intrinsic + diffusion, r.foliation.seconds_total);
   EXPECT_LE(loops + r.foliation.seconds_total + coords, total);
   EXPECT_LE(t.at("stage3").get<double>(), diffusion);
+  const int v_solves = parameterize_report_json(L.mesh, r, o).at("uv").at("v_solves");
+  EXPECT_EQ(v_solves, r.coords.v_solves);
+  EXPECT_GE(v_solves, 1);
 }

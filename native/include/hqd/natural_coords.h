@@ -123,7 +123,10 @@
 //     maps onto the image of its sub-triangle (p, j, k); other corners keep their natural
 //     coordinates.  The anchor of a single face zero is the corner (not holding another zero)
 //     whose choice flips fewest and distorts least the faces around the face's corners (start:
-//     the smallest tripod value).  Then the UVs within `anchor_relax_rings` rings of each anchor
+//     the smallest tripod value).  Stages 2-4 then run again on the anchors chosen (the tripod
+//     edge on the cut changes, and with it the charts); where only such anchors moved, the lsq
+//     problem is the same, and v is carried into the new charts instead of solved again
+//     (`reuse_v_solve`).  Then the UVs within `anchor_relax_rings` rings of each anchor
 //     (and of each merged group of zero vertices; its hanging vertices always) are relaxed conformally (LSCM energy, zeros and the outside fixed, seam transitions kept
 //     exactly).  With lsq the result is exactly seamless on the input mesh: across every
 //     non-seam edge the two faces have bit-identical (u, v) at each endpoint; across every seam
@@ -180,6 +183,11 @@ struct NaturalCoordsOptions {
   bool merge_coincident_zeros = true;  ///< zeros with the same natural coordinates become one zero
                                        ///< at one input vertex (false: the old behaviour, which
                                        ///< collapses the faces between their anchors)
+  /// Where the output stage moves single face zeros to other anchors (stage 6) and nothing else
+  /// changes, the coordinates are computed again in the new cut's charts: v is then the first
+  /// solve's, carried over chart by chart (the same lsq problem, so the same minimiser; checked on
+  /// every corner, else solved again).  false: solved again (for comparison; UVs within ~1e-13).
+  bool reuse_v_solve = true;
   double coincidence_tolerance = 1e-9;  ///< "the same natural coordinates": within this fraction of
                                         ///< the UV bounding-box diagonal (they agree to ~1e-15)
   std::vector<double> dual_weights;  ///< VMethod::Dual: #E Hodge-star weights alpha, the ones F is
@@ -278,6 +286,7 @@ struct NaturalCoordsResult {
                                         ///< diagonal, before the relaxation
   double dual_closure_residual = 0.0;   ///< VMethod::Dual: max |vt_L - vt_R - alpha du| over uncut
                                         ///< working edges / max |alpha du| (0 for lsq)
+  int v_solves = 0;                     ///< lsq v systems factorized (0 to 2; reuse_v_solve)
 };
 
 /// Natural coordinates of F, written on the input mesh.
