@@ -712,9 +712,16 @@ Expression combine(const Expression& x, double s, int arc, double k) {
   return y;
 }
 
-std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vector<double>& u, std::vector<Arc>& arcs,
-                            const std::vector<int>& vertex_order) {
-  const Connectivity& c = w.conn;
+// The parameterisation v = B y of every v that meets the seam constraints, built once per cut.
+struct VSystem {
+  int nd = 0, n_cols = 0;
+  std::vector<int> brow_begin;                 // #disk vertices + 1
+  std::vector<std::pair<int, double>> brow;    // row d of B: (column, coefficient)
+  std::vector<int> column_of;                  // #disk vertices: the column of its own root variable, or -1
+  std::vector<std::vector<std::pair<int, double>>> arc_row;  // per arc: its offset c_a as a combination of y
+};
+
+VSystem v_system(const Disk& disk, const std::vector<Arc>& arcs) {
   const int nd = disk.n, na = static_cast<int>(arcs.size());
   struct Link {
     int to, arc;
@@ -823,8 +830,12 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
     }
   };
   // B: each disk vertex's value as a combination of the free variables (columns), row by row.
-  std::vector<int> brow_begin(nd + 1, 0);
-  std::vector<std::pair<int, double>> brow;
+  VSystem sys;
+  sys.nd = nd;
+  sys.n_cols = n_cols;
+  std::vector<int>& brow_begin = sys.brow_begin;
+  std::vector<std::pair<int, double>>& brow = sys.brow;
+  brow_begin.assign(nd + 1, 0);
   brow.reserve(nd + nd / 8);
   for (int d = 0; d < nd; ++d) {
     std::map<int, double> row;
@@ -834,6 +845,55 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
       if (co != 0.0) brow.push_back({col, co});
     brow_begin[d + 1] = static_cast<int>(brow.size());
   }
+  sys.column_of.assign(nd, -1);
+  for (int d = 0; d < nd; ++d) sys.column_of[d] = column[d];
+  // The arc offsets, read off the same parameterisation.
+  sys.arc_row.resize(na);
+  for (int a = 0; a < na; ++a) {
+    std::map<int, double> row;
+    expand(nd + a, 1.0, row);
+    sys.arc_row[a].assign(row.begin(), row.end());
+  }
+  return sys;
+}
+
+// v = B y at every disk vertex, and each arc's offset cv.
+std::vector<double> v_values(const VSystem& sys, const Eigen::VectorXd& y, std::vector<Arc>& arcs) {
+  std::vector<double> v(sys.nd, 0.0);
+  for (int d = 0; d < sys.nd; ++d)
+    for (int p = sys.brow_begin[d]; p < sys.brow_begin[d + 1]; ++p) v[d] += sys.brow[p].second * y[sys.brow[p].first];
+  for (size_t a = 0; a < arcs.size(); ++a) {
+    double cv = 0.0;
+    for (const auto& [col, co] : sys.arc_row[a]) cv += co * y[col];
+    arcs[a].cv = cv;
+  }
+  return v;
+}
+
+// Some v that meets the constraints, for decisions that depend on them alone (coincidences the
+// holonomy forces): y pseudo-random in [-scale, scale], the same for the same system.
+Eigen::VectorXd any_section(const VSystem& sys, double scale) {
+  Eigen::VectorXd y(sys.n_cols);
+  std::uint64_t x = 0x9e3779b97f4a7c15ULL;
+  for (int k = 0; k < sys.n_cols; ++k) {  // splitmix64
+    x += 0x9e3779b97f4a7c15ULL;
+    std::uint64_t z = x;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    y[k] = scale * (2.0 * static_cast<double>(z >> 11) / 9007199254740992.0 - 1.0);
+  }
+  return y;
+}
+
+// The least-squares y: the v nearest to the conjugate of u (below).
+Eigen::VectorXd solve_v_system(const VSystem& sys, const Working& w, const Disk& disk, const std::vector<double>& u,
+                               const std::vector<int>& vertex_order) {
+  const Connectivity& c = w.conn;
+  const int nd = sys.nd, n_cols = sys.n_cols;
+  const std::vector<int>& brow_begin = sys.brow_begin;
+  const std::vector<std::pair<int, double>>& brow = sys.brow;
+  const std::vector<int>& column = sys.column_of;
 
   // The columns' elimination positions.  NaturalCoordsOptions::vertex_order: the columns in the
   // order of their vertices there (a tripod vertex at its anchor's place, the arc offsets last),
@@ -909,18 +969,13 @@ std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vecto
     y = ldlt.solve(rhs);
     if (ldlt.info() != Eigen::Success || !y.allFinite()) throw SolverError("v solve: the solution is not finite");
   }
-  std::vector<double> v(nd, 0.0);
-  for (int d = 0; d < nd; ++d)
-    for (int p = brow_begin[d]; p < brow_begin[d + 1]; ++p) v[d] += brow[p].second * y[brow[p].first];
-  // The arc offsets, read off the same parameterisation.
-  for (int a = 0; a < na; ++a) {
-    std::map<int, double> row;
-    expand(nd + a, 1.0, row);
-    double cv = 0.0;
-    for (const auto& [col, co] : row) cv += co * y[col];
-    arcs[a].cv = cv;
-  }
-  return v;
+  return y;
+}
+
+std::vector<double> solve_v(const Working& w, const Disk& disk, const std::vector<double>& u, std::vector<Arc>& arcs,
+                            const std::vector<int>& vertex_order) {
+  const VSystem sys = v_system(disk, arcs);
+  return v_values(sys, solve_v_system(sys, w, disk, u, vertex_order), arcs);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1089,7 +1144,40 @@ struct Stages {
   VMethod method = VMethod::Lsq;
   double dual_closure = 0.0;     // VMethod::Dual: DualV::closure
   int v_solves = 0;              // 1 if v was solved (not carried over from an earlier run)
+  bool section_only = false;     // v is any_section's, not the lsq solution (VPass::Section)
+  VSystem section_system;        // then: its parameterisation, for solve_in_place
 };
+
+// What run_stages does for v with VMethod::Lsq: solve it, or take some v that meets the seam
+// constraints (any_section), for the decisions those alone fix.
+enum class VPass { Solve, Section };
+
+// z from u and v, and the UV box's diagonal.
+void set_coordinates(Stages& s, const std::vector<double>& u, const std::vector<double>& v) {
+  s.z.resize(s.disk.n);
+  double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  double hi[2] = {-lo[0], -lo[1]};
+  for (int d = 0; d < s.disk.n; ++d) {
+    if (!std::isfinite(u[d]) || !std::isfinite(v[d])) throw SolverError("natural coordinates are not finite");
+    s.z[d] = {u[d], v[d]};
+    for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], s.z[d][k]), hi[k] = std::max(hi[k], s.z[d][k]);
+  }
+  s.uv_scale = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
+  if (!(s.uv_scale > 0.0)) throw SolverError("natural coordinates: the UV image is a point");
+}
+
+// A VPass::Section run made exact: the lsq v on the same cut (the same system, solved).
+void solve_in_place(Stages& s, const std::vector<int>& vertex_order) {
+  if (!s.section_only) return;
+  std::vector<double> u(s.disk.n);
+  for (int d = 0; d < s.disk.n; ++d) u[d] = s.z[d][0];
+  const std::vector<double> v =
+      v_values(s.section_system, solve_v_system(s.section_system, s.w, s.disk, u, vertex_order), s.arcs);
+  set_coordinates(s, u, v);
+  s.section_only = false;
+  s.section_system = VSystem{};
+  s.v_solves = 1;
+}
 
 // v of an earlier run on the same working mesh, carried into this run's charts instead of solved
 // again.  Moving a split zero's anchor to another corner of its face changes only which tripod
@@ -1192,7 +1280,7 @@ Stages run_stages(const Connectivity& conn, const std::vector<double>& len, cons
                   const std::vector<ZeroPoint>& zeros, double tau, double tol, double Fmax, VMethod method,
                   const std::vector<double>& alpha, const std::vector<std::array<int, 3>>& collapsed,
                   const std::vector<Hanging>& hanging, const std::vector<char>& keep,
-                  const std::vector<int>& vertex_order, const Stages* reuse = nullptr) {
+                  const std::vector<int>& vertex_order, const Stages* reuse = nullptr, VPass pass = VPass::Solve) {
   Stages s;
   s.method = method;
   s.w = build_working(conn, len, F, zeros, collapsed, hanging);
@@ -1231,7 +1319,14 @@ Stages run_stages(const Connectivity& conn, const std::vector<double>& len, cons
     double span = 0.0;  // of the earlier run's UVs: the transfer's checks are relative to it
     if (reuse)
       for (const Uv& q : reuse->z) span = std::max({span, std::abs(q[0]), std::abs(q[1])});
-    if (!(reuse && reuse->method == VMethod::Lsq && transfer_v(*reuse, w, s.disk, s.cut, u, s.arcs, 1e-9 * span, v))) {
+    if (pass == VPass::Section) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (double x : u) lo = std::min(lo, x), hi = std::max(hi, x);
+      s.section_system = v_system(s.disk, s.arcs);
+      v = v_values(s.section_system, any_section(s.section_system, hi - lo), s.arcs);
+      s.section_only = true;
+    } else if (!(reuse && reuse->method == VMethod::Lsq && !reuse->section_only &&
+                 transfer_v(*reuse, w, s.disk, s.cut, u, s.arcs, 1e-9 * span, v))) {
       v = solve_v(w, s.disk, u, s.arcs, vertex_order);
       s.v_solves = 1;
     }
@@ -1242,16 +1337,7 @@ Stages run_stages(const Connectivity& conn, const std::vector<double>& len, cons
     s.dual_closure = dv.closure;
     v = std::move(dv.v);
   }
-  s.z.resize(s.disk.n);
-  double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  double hi[2] = {-lo[0], -lo[1]};
-  for (int d = 0; d < s.disk.n; ++d) {
-    if (!std::isfinite(u[d]) || !std::isfinite(v[d])) throw SolverError("natural coordinates are not finite");
-    s.z[d] = {u[d], v[d]};
-    for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], s.z[d][k]), hi[k] = std::max(hi[k], s.z[d][k]);
-  }
-  s.uv_scale = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
-  if (!(s.uv_scale > 0.0)) throw SolverError("natural coordinates: the UV image is a point");
+  set_coordinates(s, u, v);
   s.arc_of_edge.assign(wc.n_edges, -1);
   for (size_t a = 0; a < s.arcs.size(); ++a)
     for (int e : s.arcs[a].edges) s.arc_of_edge[e] = static_cast<int>(a);
@@ -1867,10 +1953,13 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
   for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i)
     if (split(i)) tripod_anchor(out.zeros[i]);
 
-  // ---- stages 1-4 (decisions on the exact lsq coordinates) ---------------------------------
+  // ---- stages 1-4 --------------------------------------------------------------------------
   const double tol = opts.consistency_tolerance * Fmax;
-  Stages st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, {}, {}, keep, opts.vertex_order);
-  out.v_solves = st.v_solves;
+  // Coincidences (stage 5) are forced by the seam constraints, whatever the energy (the header),
+  // so they are found on some v that meets them (VPass::Section, no solve); the lsq v is solved
+  // once the merges are known, on the problem they make.
+  Stages st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, {}, {}, keep, opts.vertex_order,
+                         nullptr, opts.merge_coincident_zeros && opts.reuse_v_solve ? VPass::Section : VPass::Solve);
 
   // ---- coincident zeros: one zero of the summed index at one input vertex -----------------
   // Each group is placed at one input vertex: the face zeros of a group share their anchor.
@@ -2050,6 +2139,22 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
   for (Group& g : groups)
     if (g.members.size() == 1) tripod_anchor(out.zeros[g.faces[0]]);
 
+  // ---- the lsq v, on the merged problem ------------------------------------------------------
+  // The anchors st's cut was made with, for the last run below.
+  std::vector<int> st_anchor = old_anchor;
+  bool st_merged = false;  // st has the merges' collapsed faces and hanging vertices
+  if (st.section_only) {
+    if (collapsed.empty() && hanging.empty()) {
+      solve_in_place(st, opts.vertex_order);  // nothing merged: the same problem, on the same cut
+    } else {
+      st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, VMethod::Lsq, alpha, collapsed, hanging, keep,
+                      opts.vertex_order);
+      for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i) st_anchor[i] = out.zeros[i].vertex;
+      st_merged = true;
+    }
+  }
+  out.v_solves = st.v_solves;
+
   // ---- the places that distort their neighbourhood least ----------------------------------
   {
     // Two sweeps of a greedy choice, each group against the others' current places.
@@ -2083,7 +2188,7 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
       }
   }
   bool changed = false;
-  for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i) changed = changed || out.zeros[i].vertex != old_anchor[i];
+  for (int i = 0; i < static_cast<int>(out.zeros.size()); ++i) changed = changed || out.zeros[i].vertex != st_anchor[i];
   // The working mesh has the same connectivity and F; the tripod edges on the cut change (u is
   // the same function in other charts), and merged tripod vertices moved to their one point.
   // The sub-triangles between that point and the shared edge (or the merged zero vertex) are
@@ -2091,7 +2196,7 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
   // coincidences stay: the holonomy forces them.
   // Where only single zeros' anchors moved, the lsq problem is the same and its v is carried over
   // (transfer_v) instead of solved again.
-  if (changed || !collapsed.empty() || !hanging.empty() || opts.v_method != VMethod::Lsq) {
+  if (changed || (!st_merged && (!collapsed.empty() || !hanging.empty())) || opts.v_method != VMethod::Lsq) {
     st = run_stages(conn, len, F, out.zeros, tau, tol, Fmax, opts.v_method, alpha, collapsed, hanging, keep,
                     opts.vertex_order, opts.reuse_v_solve ? &st : nullptr);
     out.v_solves += st.v_solves;

@@ -389,6 +389,47 @@ TEST(NaturalCoords, TorusDualVIsNearlyTheAnalyticMap) {
 // anchor collapsed the faces between the anchors (qc_max 3e13, or an exactly degenerate face).
 // Merged, they are one zero of index -2 at one vertex: a 4 pi cone of the map.
 
+// One v solve (NaturalCoordsOptions::reuse_v_solve): coincident zeros found on the seam
+// constraints, v solved once on the merged problem, and carried into the charts of the anchors
+// chosen on it -- the same map as solving the unmerged problem first and again after each merge
+// or anchor move, up to v's constant, which the seam constraints leave free.  `once` is the
+// default run.
+void expect_one_solve_is_the_two(const Foliated& x, const NaturalCoordsResult& once) {
+  NaturalCoordsOptions o;
+  o.reuse_v_solve = false;
+  const NaturalCoordsResult twice = run(x, VMethod::Lsq, o);
+  ASSERT_EQ(once.corner_uv.size(), twice.corner_uv.size());
+  EXPECT_EQ(once.v_solves, 1);
+  EXPECT_GE(twice.v_solves, 1);
+  EXPECT_EQ(once.seam_edges, twice.seam_edges);
+  ASSERT_EQ(once.output_zeros.size(), twice.output_zeros.size());
+  for (size_t i = 0; i < once.output_zeros.size(); ++i) {
+    EXPECT_EQ(once.output_zeros[i].vertex, twice.output_zeros[i].vertex);
+    EXPECT_EQ(once.output_zeros[i].members, twice.output_zeros[i].members);
+  }
+  // The constant between them (their v gauges), then every corner against it.
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300}, shift[2] = {0.0, 0.0};
+  for (size_t f = 0; f < twice.corner_uv.size(); ++f)
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 2; ++k) {
+        lo[k] = std::min(lo[k], twice.corner_uv[f][i][k]);
+        hi[k] = std::max(hi[k], twice.corner_uv[f][i][k]);
+        shift[k] += (once.corner_uv[f][i][k] - twice.corner_uv[f][i][k]) / (3.0 * twice.corner_uv.size());
+      }
+  const double diagonal = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
+  double worst = 0.0;
+  for (size_t f = 0; f < twice.corner_uv.size(); ++f)
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 2; ++k)
+        worst = std::max(worst, std::abs(once.corner_uv[f][i][k] - twice.corner_uv[f][i][k] - shift[k]));
+  EXPECT_LT(worst, 1e-9 * diagonal);
+  EXPECT_LT(std::abs(shift[0]), 1e-9 * diagonal);  // u is integrated the same way in both
+  EXPECT_NEAR(once.metrics.qc_mean, twice.metrics.qc_mean, 1e-9);
+  EXPECT_EQ(once.metrics.flipped_faces, twice.metrics.flipped_faces);
+  std::cout << "  v solves " << once.v_solves << " against " << twice.v_solves << ", largest corner difference "
+            << worst / diagonal << " of the UV diagonal\n";
+}
+
 const Foliated& g2_demo_foliation() {
   return cached("procedural g2 r16 handles", [] {
     Foliated x{test::load_tri_mesh(generate_surface({2, 16})), {}};
@@ -457,6 +498,8 @@ TEST(NaturalCoords, CoincidentZerosMergeIntoOneDoubleZero) {
   EXPECT_LT(m.qc_max, 50.0);
   EXPECT_LE(m.flipped_faces, 0.001 * c.n_faces);
   EXPECT_LT(m.seam_transition_error_max, 1e-8);
+  // The merge found without a solve: one v solve, on the merged problem, where there were two.
+  expect_one_solve_is_the_two(x, r);
 
   // Without the merge the same foliation collapses the faces between the two anchors.
   NaturalCoordsOptions no_merge;
@@ -755,44 +798,6 @@ const Foliated* case_foliation(const Case& cs) {
   });
 }
 
-// Where the output stage moves single zeros to other anchors, the coordinates are computed again
-// in the new cut's charts, with v carried over from the first solve (reuse_v_solve): the same
-// lsq problem, so the same map as solving it again -- up to v's constant, which the seam
-// constraints leave free -- with one factorization fewer.  `carried` is the default run.
-void expect_carried_v_is_the_second_solve(const Foliated& x, const NaturalCoordsResult& carried) {
-  NaturalCoordsOptions o;
-  o.reuse_v_solve = false;
-  const NaturalCoordsResult solved = run(x, VMethod::Lsq, o);
-  ASSERT_EQ(carried.corner_uv.size(), solved.corner_uv.size());
-  EXPECT_EQ(carried.seam_edges, solved.seam_edges);
-  bool merged = false;
-  for (const OutputZero& z : carried.output_zeros) merged = merged || z.members.size() > 1;
-  // Solved twice without a merge: only anchors moved, so v must have been carried over.
-  if (!merged && solved.v_solves == 2) EXPECT_EQ(carried.v_solves, 1);
-  else EXPECT_EQ(carried.v_solves, solved.v_solves);
-  // The constant between them (their v gauges), then every corner against it.
-  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300}, shift[2] = {0.0, 0.0};
-  for (size_t f = 0; f < solved.corner_uv.size(); ++f)
-    for (int i = 0; i < 3; ++i)
-      for (int k = 0; k < 2; ++k) {
-        lo[k] = std::min(lo[k], solved.corner_uv[f][i][k]);
-        hi[k] = std::max(hi[k], solved.corner_uv[f][i][k]);
-        shift[k] += (carried.corner_uv[f][i][k] - solved.corner_uv[f][i][k]) / (3.0 * solved.corner_uv.size());
-      }
-  const double diagonal = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
-  double worst = 0.0;
-  for (size_t f = 0; f < solved.corner_uv.size(); ++f)
-    for (int i = 0; i < 3; ++i)
-      for (int k = 0; k < 2; ++k)
-        worst = std::max(worst, std::abs(carried.corner_uv[f][i][k] - solved.corner_uv[f][i][k] - shift[k]));
-  EXPECT_LT(worst, 1e-9 * diagonal);
-  EXPECT_LT(std::abs(shift[0]), 1e-9 * diagonal);  // u is integrated the same way in both
-  EXPECT_NEAR(carried.metrics.qc_mean, solved.metrics.qc_mean, 1e-9);
-  EXPECT_EQ(carried.metrics.flipped_faces, solved.metrics.flipped_faces);
-  std::cout << "  v solves " << carried.v_solves << " against " << solved.v_solves << ", largest corner difference "
-            << worst / diagonal << " of the UV diagonal\n";
-}
-
 TEST_P(GenusCases, SeamlessDiskThroughAllZeros) {
   const Case& cs = GetParam();
   const Foliated* x = case_foliation(cs);
@@ -837,7 +842,7 @@ TEST_P(GenusCases, SeamlessDiskThroughAllZeros) {
             << r.seam_arcs.size() << " arcs, ratio-1 " << m.seam_length_ratio_max - 1.0 << ", transition "
             << m.seam_transition_error_max << ", area distortion " << m.area_distortion << "; foliation "
             << f.seconds_total << " s, natural coordinates " << seconds << " s\n";
-  expect_carried_v_is_the_second_solve(*x, r);
+  expect_one_solve_is_the_two(*x, r);
 }
 
 // The paper's v (Algorithm 3) on the same foliations: the same topology (disk cut through
@@ -1264,6 +1269,21 @@ TEST(NaturalCoordsLengths, AdjacentZeroVerticesMergeIntoOneDoubleZero) {
       merged = k;
     }
   ASSERT_GE(merged, 0);
+  // Found without a solve (the seam constraints force it): v solved once, on the merged problem;
+  // the same merge as when the unmerged problem is solved first.
+  EXPECT_EQ(r.v_solves, 1);
+  {
+    NaturalCoordsOptions twice;
+    twice.reuse_v_solve = false;
+    const auto r2 = run_working(L.mesh, f, twice);
+    EXPECT_EQ(r2.v_solves, 2);
+    ASSERT_EQ(r2.output_zeros.size(), r.output_zeros.size());
+    for (size_t k = 0; k < r.output_zeros.size(); ++k) {
+      EXPECT_EQ(r2.output_zeros[k].vertex, r.output_zeros[k].vertex);
+      EXPECT_EQ(r2.output_zeros[k].members, r.output_zeros[k].members);
+    }
+    EXPECT_NEAR(r2.metrics.qc_mean, r.metrics.qc_mean, 1e-9);
+  }
   const OutputZero& oz = r.output_zeros[merged];
   ASSERT_EQ(oz.members.size(), 2u);
   EXPECT_EQ(oz.index, -2);

@@ -74,7 +74,7 @@
 //         of the UV diagonal on the torus with F to 1e-12; 8e-5 to 7e-4 on genus 2-3 with F to
 //         1e-6; it follows `dual_closure_residual`, how far F is from coclosed, and the zeros,
 //         where Eq. 2 and the fixed point only approximate the cone).
-//     Merges and anchors (5, 6) are decided on the lsq coordinates (exact); the dual v then uses
+//     Merges and anchors (5, 6) are decided as for lsq (anchors on its exact v); the dual v then uses
 //     the same cut, anchors and output stage, with the transport around anchors not checked
 //     (the slits' two sides agree only to the dual's seam error; they are snapped).
 //  5. Coincident zeros.  Two zeros whose natural coordinates coincide -- the supports share an
@@ -84,8 +84,10 @@
 //     by the discretization, the two sitting on one critical leaf with a saddle connection of
 //     length 0 between them.  The holonomy forces this exactly (to ~1e-16): when u's seam signs
 //     are orientable outside a disk holding the two simple zeros, the translation part of the
-//     holonomy around that disk, 2 (P2 - P1), must vanish.  Placed on two different anchors they
-//     collapse the faces between them (qc_max 3e13).  So a group of coincident zeros becomes one
+//     holonomy around that disk, 2 (P2 - P1), must vanish.  Being forced by the seam
+//     constraints alone, a coincidence holds for every v that meets them, so it is found on
+//     one such v (pseudo-random, no solve), and v is solved once, on the merged problem.
+//     Placed on two different anchors they collapse the faces between them (qc_max 3e13).  So a group of coincident zeros becomes one
 //     zero of the summed index (`output_zeros`) at one input vertex: the zero vertex of the group
 //     if it has one, else the common corner of its zero faces nearest to it in the flat metric
 //     (smallest tripod values).  The members' tripod vertices move to the one point where their
@@ -123,9 +125,9 @@
 //     maps onto the image of its sub-triangle (p, j, k); other corners keep their natural
 //     coordinates.  The anchor of a single face zero is the corner (not holding another zero)
 //     whose choice flips fewest and distorts least the faces around the face's corners (start:
-//     the smallest tripod value).  Stages 2-4 then run again on the anchors chosen (the tripod
-//     edge on the cut changes, and with it the charts); where only such anchors moved, the lsq
-//     problem is the same, and v is carried into the new charts instead of solved again
+//     the smallest tripod value), chosen on the exact v.  Stages 2-4 then run again on the
+//     anchors chosen (the tripod edge on the cut changes, and with it the charts); the lsq
+//     problem is the same, so v is carried into the new charts instead of solved again
 //     (`reuse_v_solve`).  Then the UVs within `anchor_relax_rings` rings of each anchor
 //     (and of each merged group of zero vertices; its hanging vertices always) are relaxed conformally (LSCM energy, zeros and the outside fixed, seam transitions kept
 //     exactly).  With lsq the result is exactly seamless on the input mesh: across every
@@ -183,10 +185,13 @@ struct NaturalCoordsOptions {
   bool merge_coincident_zeros = true;  ///< zeros with the same natural coordinates become one zero
                                        ///< at one input vertex (false: the old behaviour, which
                                        ///< collapses the faces between their anchors)
-  /// Where the output stage moves single face zeros to other anchors (stage 6) and nothing else
-  /// changes, the coordinates are computed again in the new cut's charts: v is then the first
-  /// solve's, carried over chart by chart (the same lsq problem, so the same minimiser; checked on
-  /// every corner, else solved again).  false: solved again (for comparison; UVs within ~1e-13).
+  /// One v solve where there were two (stages 4-6).  The coincidences of stage 5 are found on
+  /// some v that meets the seam constraints (they force them, whatever the energy), and v is
+  /// solved once the merges are known; where the output stage then moves single face zeros to
+  /// other anchors, the coordinates are computed again in the new cut's charts with that v
+  /// carried over chart by chart (the same lsq problem, so the same minimiser; checked on every
+  /// corner, else solved again).  false: v solved on the unmerged problem first, the anchors
+  /// chosen on it, and solved again after any merge or anchor move (for comparison).
   bool reuse_v_solve = true;
   double coincidence_tolerance = 1e-9;  ///< "the same natural coordinates": within this fraction of
                                         ///< the UV bounding-box diagonal (they agree to ~1e-15)
