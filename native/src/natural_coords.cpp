@@ -1194,20 +1194,30 @@ bool transfer_v(const Stages& prev, const Working& w, const Disk& disk, const st
   const Connectivity& c = w.conn;
   const Connectivity& pc = prev.w.conn;
   if (pc.n_vertices != c.n_vertices || pc.n_faces != c.n_faces || pc.face_vertices != c.face_vertices ||
-      prev.w.length != w.length || prev.w.collapsed != w.collapsed)
+      prev.w.length != w.length || prev.w.collapsed != w.collapsed || prev.w.is_zero != w.is_zero ||
+      prev.w.zero_index != w.zero_index)
     return false;
   const int nf = c.n_faces;
   std::vector<double> sign(nf, 0.0), shift_u(nf, 0.0), shift_v(nf, 0.0);
   std::vector<char> known(disk.n, 0);
   v.assign(disk.n, 0.0);
-  // (s, c) of face g from two of its corners whose new values are known; then every corner checked.
+  // s of face g from u on its three corners (the charts' s is the same for u and v), else from
+  // (u, v) on the two corners it shares with the face before it; then c from corner ia, and every
+  // corner checked.
   auto settle = [&](int g, int ia, int ib) {
     const Uv& oa = prev.z[prev.disk.corner[g][ia]];
-    const Uv& ob = prev.z[prev.disk.corner[g][ib]];
     const int na = disk.corner[g][ia], nb = disk.corner[g][ib];
-    const double du_new = u[na] - u[nb], dv_new = v[na] - v[nb];
-    const double dot = du_new * (oa[0] - ob[0]) + dv_new * (oa[1] - ob[1]);
-    if (!(std::abs(dot) > 0.0)) return false;
+    double dot = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3;
+      dot += (u[disk.corner[g][i]] - u[disk.corner[g][j]]) *
+             (prev.z[prev.disk.corner[g][i]][0] - prev.z[prev.disk.corner[g][j]][0]);
+    }
+    if (!(std::abs(dot) > tol * tol)) {
+      const Uv& ob = prev.z[prev.disk.corner[g][ib]];
+      dot = (u[na] - u[nb]) * (oa[0] - ob[0]) + (v[na] - v[nb]) * (oa[1] - ob[1]);
+    }
+    if (!(std::abs(dot) > tol * tol)) return false;
     sign[g] = dot > 0.0 ? 1.0 : -1.0;
     shift_u[g] = u[na] - sign[g] * oa[0];
     shift_v[g] = v[na] - sign[g] * oa[1];
@@ -1239,7 +1249,7 @@ bool transfer_v(const Stages& prev, const Working& w, const Disk& disk, const st
     const Uv& oa = prev.z[prev.disk.corner[0][ia]];
     const Uv& ob = prev.z[prev.disk.corner[0][ib]];
     const double dot = (u[disk.corner[0][ia]] - u[disk.corner[0][ib]]) * (oa[0] - ob[0]);
-    if (!(std::abs(dot) > 0.0)) return false;
+    if (!(std::abs(dot) > tol * tol)) return false;
     sign[0] = dot > 0.0 ? 1.0 : -1.0;
     shift_u[0] = u[disk.corner[0][ia]] - sign[0] * oa[0];
     shift_v[0] = 0.0;
@@ -1326,7 +1336,7 @@ Stages run_stages(const Connectivity& conn, const std::vector<double>& len, cons
       v = v_values(s.section_system, any_section(s.section_system, hi - lo), s.arcs);
       s.section_only = true;
     } else if (!(reuse && reuse->method == VMethod::Lsq && !reuse->section_only &&
-                 transfer_v(*reuse, w, s.disk, s.cut, u, s.arcs, 1e-9 * span, v))) {
+                 transfer_v(*reuse, w, s.disk, s.cut, u, s.arcs, 1e-11 * span, v))) {
       v = solve_v(w, s.disk, u, s.arcs, vertex_order);
       s.v_solves = 1;
     }

@@ -393,14 +393,15 @@ TEST(NaturalCoords, TorusDualVIsNearlyTheAnalyticMap) {
 // constraints, v solved once on the merged problem, and carried into the charts of the anchors
 // chosen on it -- the same map as solving the unmerged problem first and again after each merge
 // or anchor move, up to v's constant, which the seam constraints leave free.  `once` is the
-// default run.
-void expect_one_solve_is_the_two(const Foliated& x, const NaturalCoordsResult& once) {
+// default run; `solves_before` is what the two-solve flow makes on this case (2: a merge or an
+// anchor move, so the case tests the one-solve path; 0: not checked).
+void expect_one_solve_is_the_two(const Foliated& x, const NaturalCoordsResult& once, int solves_before) {
   NaturalCoordsOptions o;
   o.reuse_v_solve = false;
   const NaturalCoordsResult twice = run(x, VMethod::Lsq, o);
   ASSERT_EQ(once.corner_uv.size(), twice.corner_uv.size());
   EXPECT_EQ(once.v_solves, 1);
-  EXPECT_GE(twice.v_solves, 1);
+  if (solves_before > 0) EXPECT_EQ(twice.v_solves, solves_before) << "the case no longer tests what it was chosen for";
   EXPECT_EQ(once.seam_edges, twice.seam_edges);
   ASSERT_EQ(once.output_zeros.size(), twice.output_zeros.size());
   for (size_t i = 0; i < once.output_zeros.size(); ++i) {
@@ -499,7 +500,7 @@ TEST(NaturalCoords, CoincidentZerosMergeIntoOneDoubleZero) {
   EXPECT_LE(m.flipped_faces, 0.001 * c.n_faces);
   EXPECT_LT(m.seam_transition_error_max, 1e-8);
   // The merge found without a solve: one v solve, on the merged problem, where there were two.
-  expect_one_solve_is_the_two(x, r);
+  expect_one_solve_is_the_two(x, r, 2);
 
   // Without the merge the same foliation collapses the faces between the two anchors.
   NaturalCoordsOptions no_merge;
@@ -756,6 +757,7 @@ struct Case {
   const char* note;
   double dual_max_qc_mean;    // the dual v (DualVHasSaneMetrics): measured plus headroom
   double dual_max_transition; // its seam transition error / UV diagonal, measured plus headroom
+  int solves_before;          // v solves without reuse_v_solve (2: an anchor moves, 1: none)
 };
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name << " cfg" << c.configuration; }
 
@@ -842,7 +844,7 @@ TEST_P(GenusCases, SeamlessDiskThroughAllZeros) {
             << r.seam_arcs.size() << " arcs, ratio-1 " << m.seam_length_ratio_max - 1.0 << ", transition "
             << m.seam_transition_error_max << ", area distortion " << m.area_distortion << "; foliation "
             << f.seconds_total << " s, natural coordinates " << seconds << " s\n";
-  expect_one_solve_is_the_two(*x, r);
+  expect_one_solve_is_the_two(*x, r, cs.solves_before);
 }
 
 // The paper's v (Algorithm 3) on the same foliations: the same topology (disk cut through
@@ -876,18 +878,18 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         // Measured (tolerance 1e-6, Whitehead diffusion): lsq qc mean/p95, flips; dual qc
         // mean/p95, flips, seam transition error, closure residual of the dual 1-form.
-        Case{"procedural-g2-12", 0, 1e-6, 1.20, 1.26, 0.1, kCoarse, 1.50, 1e-3},   // 1.177/1.235, 2 of 2054; dual 1.422/1.236, 1, 2.2e-4, 3.8e-4
-        Case{"procedural-g2-12", 1, 1e-6, 1.12, 1.17, 0.1, kCoarse, 1.15, 5e-4},   // 1.098/1.145, 0; dual 1.100/1.150, 0, 8.0e-5, 1.9e-4
-        Case{"procedural-g3-12", 0, 1e-6, 1.18, 1.34, 0.1, kCoarse, 1.30, 1e-3},   // 1.159/1.317, 2 of 2904; dual 1.228/1.318, 3, 2.0e-4, 4.5e-4
-        Case{"procedural-g3-12", 2, 1e-6, 1.14, 1.25, 0.1, kCoarse, 1.17, 1e-3},   // 1.113/1.225, 1; dual 1.118/1.224, 1, 2.6e-4, 1.5e-4
-        Case{"eight_5k.off", 1, 1e-6, 1.05, 1.2, 0.1, "", 1.12, 3e-3},             // 1.049/1.100, 5 of 11092; dual 1.078/1.123, 4, 7.4e-4, 1.9e-3
-        Case{"eight_5k.off", 2, 1e-6, 1.09, 1.2, 0.1, "one loop: far field K ~ 1.07", 1.13, 1e-3},  // 1.070/1.135, 3; dual 1.091/1.149, 2, 2.8e-4, 7.1e-4
+        Case{"procedural-g2-12", 0, 1e-6, 1.20, 1.26, 0.1, kCoarse, 1.50, 1e-3, 2},   // 1.177/1.235, 2 of 2054; dual 1.422/1.236, 1, 2.2e-4, 3.8e-4
+        Case{"procedural-g2-12", 1, 1e-6, 1.12, 1.17, 0.1, kCoarse, 1.15, 5e-4, 1},   // 1.098/1.145, 0; dual 1.100/1.150, 0, 8.0e-5, 1.9e-4
+        Case{"procedural-g3-12", 0, 1e-6, 1.18, 1.34, 0.1, kCoarse, 1.30, 1e-3, 1},   // 1.159/1.317, 2 of 2904; dual 1.228/1.318, 3, 2.0e-4, 4.5e-4
+        Case{"procedural-g3-12", 2, 1e-6, 1.14, 1.25, 0.1, kCoarse, 1.17, 1e-3, 1},   // 1.113/1.225, 1; dual 1.118/1.224, 1, 2.6e-4, 1.5e-4
+        Case{"eight_5k.off", 1, 1e-6, 1.05, 1.2, 0.1, "", 1.12, 3e-3, 1},             // 1.049/1.100, 5 of 11092; dual 1.078/1.123, 4, 7.4e-4, 1.9e-3
+        Case{"eight_5k.off", 2, 1e-6, 1.09, 1.2, 0.1, "one loop: far field K ~ 1.07", 1.13, 1e-3, 2},  // 1.070/1.135, 3; dual 1.091/1.149, 2, 2.8e-4, 7.1e-4
         // One loop on 3holes: 7 zeros, five of them within 2.5e-3 of each other in v on one
         // critical leaf (u equal), two rings apart on the mesh: 13 of 7200 faces flip (0.18%)
         // between them; this case does not meet the 0.1% flip target (nor does the dual v).
-        Case{"3holes_4k.off", 0, 1e-6, 1.25, 1.36, 0.2, "clustered zeros (see above)", 1.30, 2e-3},  // 1.222/1.343, 13; dual 1.254/1.332, 13, 5.3e-4, 7.3e-4
-        Case{"3holes_4k.off", 1, 1e-6, 1.12, 1.23, 0.1, kCoarse, 1.15, 5e-4},     // 1.096/1.203, 1 of 7200; dual 1.107/1.226, 1, 1.2e-4, 4.1e-4
-        Case{"3holes_4k.off", 2, 1e-6, 1.10, 1.2, 0.1, kCoarse, 1.13, 1e-3}),     // 1.076/1.177, 0; dual 1.086/1.210, 0, 1.8e-4, 3.6e-4
+        Case{"3holes_4k.off", 0, 1e-6, 1.25, 1.36, 0.2, "clustered zeros (see above)", 1.30, 2e-3, 2},  // 1.222/1.343, 13; dual 1.254/1.332, 13, 5.3e-4, 7.3e-4
+        Case{"3holes_4k.off", 1, 1e-6, 1.12, 1.23, 0.1, kCoarse, 1.15, 5e-4, 2},     // 1.096/1.203, 1 of 7200; dual 1.107/1.226, 1, 1.2e-4, 4.1e-4
+        Case{"3holes_4k.off", 2, 1e-6, 1.10, 1.2, 0.1, kCoarse, 1.13, 1e-3, 2}),     // 1.076/1.177, 0; dual 1.086/1.210, 0, 1.8e-4, 3.6e-4
     [](const auto& info) {
       std::string n = std::string(info.param.name) + "_cfg" + std::to_string(info.param.configuration);
       for (auto& ch : n)

@@ -47,7 +47,9 @@
 //  4. v, VMethod::Lsq (default): least-squares conjugate, min sum_t area_t |grad v - J grad u|^2
 //     over the cut disk (J = +90 degree rotation about the face normal), each cut arc tied
 //     exactly by u's sign, v' = s v + c_arc with c_arc free (eliminated exactly, not penalised;
-//     the arcs' offsets stay consistent around every branch vertex), one value pinned.
+//     the arcs' offsets stay consistent around every branch vertex), one value pinned (v's
+//     constant, which the constraints leave free: a v carried over from an earlier solve,
+//     stage 6, keeps that solve's).
 //  4'. v, VMethod::Dual: the paper's Algorithm 3 (Sec. 5.5, 5.5.1, with Sec. 5.4's dual zeros).
 //     The Hodge dual of F on each dual edge, with u's orientation: vt(L) - vt(R) =
 //     alpha_ab (u_b - u_a) across edge a -> b (L the face holding a -> b), alpha the weights F is
@@ -74,7 +76,8 @@
 //         of the UV diagonal on the torus with F to 1e-12; 8e-5 to 7e-4 on genus 2-3 with F to
 //         1e-6; it follows `dual_closure_residual`, how far F is from coclosed, and the zeros,
 //         where Eq. 2 and the fixed point only approximate the cone).
-//     Merges and anchors (5, 6) are decided as for lsq (anchors on its exact v); the dual v then uses
+//     Merges and anchors (5, 6) are decided as for lsq (the anchors on its exact v, of the merged
+//     problem where zeros merged); the dual v then uses
 //     the same cut, anchors and output stage, with the transport around anchors not checked
 //     (the slits' two sides agree only to the dual's seam error; they are snapped).
 //  5. Coincident zeros.  Two zeros whose natural coordinates coincide -- the supports share an
@@ -194,7 +197,11 @@ struct NaturalCoordsOptions {
   /// chosen on it, and solved again after any merge or anchor move (for comparison).
   bool reuse_v_solve = true;
   double coincidence_tolerance = 1e-9;  ///< "the same natural coordinates": within this fraction of
-                                        ///< the UV bounding-box diagonal (they agree to ~1e-15)
+                                        ///< the UV bounding-box diagonal of the v the decision is
+                                        ///< made on (they agree to ~1e-15).  With reuse_v_solve that
+                                        ///< v is a pseudo-random one that meets the seam constraints,
+                                        ///< so only coincidences they force are found, and this only
+                                        ///< absorbs rounding
   std::vector<double> dual_weights;  ///< VMethod::Dual: #E Hodge-star weights alpha, the ones F is
                                      ///< harmonic for (FoliateResult::alpha); empty: cotangent
                                      ///< weights, non-positive ones clamped as `foliate` does by default
@@ -291,7 +298,8 @@ struct NaturalCoordsResult {
                                         ///< diagonal, before the relaxation
   double dual_closure_residual = 0.0;   ///< VMethod::Dual: max |vt_L - vt_R - alpha du| over uncut
                                         ///< working edges / max |alpha du| (0 for lsq)
-  int v_solves = 0;                     ///< lsq v systems factorized (0 to 2; reuse_v_solve)
+  int v_solves = 0;                     ///< lsq v systems factorized (1, or 2 with reuse_v_solve off
+                                        ///< or a carried-over v that failed its checks)
 };
 
 /// Natural coordinates of F, written on the input mesh.
