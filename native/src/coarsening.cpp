@@ -36,6 +36,7 @@ struct State {
   std::vector<std::vector<double>> G;
   std::vector<double> tol;  // per function
   std::vector<CoarseningOp> ops;
+  std::vector<CoarseningRemoval> removals;
   int alive = 0;
   int kept_by_class = 0;
 
@@ -191,11 +192,14 @@ struct State {
     for (double& l : lam) l /= sum;
     CoarseningOp op;
     op.vertex = v;
-    op.corner = {n[0], n[1], n[2]};
-    op.rim = {r[1], r[2], r[0]};
-    op.spoke = {s[0], s[1], s[2]};
-    op.lambda = lam;
+    op.removal = static_cast<int>(removals.size());
     ops.push_back(op);
+    CoarseningRemoval rm;
+    rm.corner = {n[0], n[1], n[2]};
+    rm.rim = {r[1], r[2], r[0]};
+    rm.spoke = {s[0], s[1], s[2]};
+    rm.lambda = lam;
+    removals.push_back(rm);
     // The merged face takes f[0]'s id: (n0, n1, n2) with sides r0, r1, r2.
     const int F = f[0];
     fv[F] = {n[0], n[1], n[2]};
@@ -375,6 +379,7 @@ Coarsening coarsen_intrinsic(const Connectivity& fine, const std::vector<double>
   m.vertex_alive.assign(fine.n_vertices, 1);
   m.alive = fine.n_vertices;
   m.ops.reserve(6 * static_cast<size_t>(fine.n_vertices));  // about 5.6 per vertex removed, measured
+  m.removals.reserve(fine.n_vertices);
 
   Coarsening out;
   out.fine_edges = fine.n_edges;
@@ -397,6 +402,7 @@ Coarsening coarsen_intrinsic(const Connectivity& fine, const std::vector<double>
     out.levels.push_back(std::move(L));
   }
   out.ops = std::move(m.ops);
+  out.removals = std::move(m.removals);
   out.kept_by_class = m.kept_by_class;
   return out;
 }
@@ -408,11 +414,12 @@ std::vector<double> prolong_intrinsic(const Coarsening& c, int k, const std::vec
   std::vector<double> G(c.fine_edges, 0.0);
   for (size_t e = 0; e < F.size(); ++e) G[L.edge_id[e]] = F[e];
   for (size_t o = L.ops_end; o-- > L.ops_begin;) {
-    const CoarseningOp& op = c.ops[o];
-    if (op.vertex < 0) {
-      G[op.edge] = std::max(0.0, std::max(G[op.x1] + G[op.y1], G[op.x2] + G[op.y2]) - G[op.edge]);
+    const CoarseningOp& fl = c.ops[o];
+    if (fl.vertex < 0) {
+      G[fl.edge] = std::max(0.0, std::max(G[fl.x1] + G[fl.y1], G[fl.x2] + G[fl.y2]) - G[fl.edge]);
       continue;
     }
+    const CoarseningRemoval& op = c.removals[fl.removal];
     std::array<double, 3> w;
     for (int i = 0; i < 3; ++i)
       w[i] = std::max(0.0, (G[op.rim[(i + 1) % 3]] + G[op.rim[(i + 2) % 3]] - G[op.rim[i]]) / 2.0);

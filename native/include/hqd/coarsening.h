@@ -62,10 +62,17 @@ struct CoarseningOptions {
 struct CoarseningOp {
   int vertex = -1;  ///< -1: a flip of `edge` (sides x1, y1 / x2, y2 opposite), else the removed vertex
   int edge = -1, x1 = -1, x2 = -1, y1 = -1, y2 = -1;
-  std::array<int, 3> corner{-1, -1, -1};  ///< removal: the merged triangle's corners, counter-clockwise
-  std::array<int, 3> rim{-1, -1, -1};     ///< removal: rim[i] is the side opposite corner[i]
-  std::array<int, 3> spoke{-1, -1, -1};   ///< removal: spoke[i] joined the vertex to corner[i]
-  std::array<double, 3> lambda{0, 0, 0};  ///< removal: where the vertex was, barycentric, > 0
+  int removal = -1;  ///< a removal: its index in Coarsening::removals
+};
+
+/// A vertex removal's data.  Kept apart from the steps: about 4 in 5 steps are flips, so the
+/// steps take a third of the memory they took with every step holding these (at 300k vertices,
+/// about 60 MB instead of 150 MB).
+struct CoarseningRemoval {
+  std::array<int, 3> corner{-1, -1, -1};  ///< the merged triangle's corners, counter-clockwise
+  std::array<int, 3> rim{-1, -1, -1};     ///< rim[i] is the side opposite corner[i]
+  std::array<int, 3> spoke{-1, -1, -1};   ///< spoke[i] joined the vertex to corner[i]
+  std::array<double, 3> lambda{0, 0, 0};  ///< where the vertex was, barycentric, > 0
 };
 
 struct CoarseLevel {
@@ -80,6 +87,7 @@ struct CoarseLevel {
 struct Coarsening {
   int fine_edges = 0;
   std::vector<CoarseningOp> ops;
+  std::vector<CoarseningRemoval> removals;  ///< indexed by CoarseningOp::removal
   std::vector<CoarseLevel> levels;  ///< coarser and coarser; empty if the mesh would not coarsen
   int kept_by_class = 0;            ///< removals refused by the rule (attempts: a vertex counts once per pass)
 };
