@@ -90,8 +90,9 @@
 //     holonomy around that disk, 2 (P2 - P1), must vanish.  Being forced by the seam
 //     constraints alone, a coincidence holds for every v that meets them, so it is found on
 //     one such v (pseudo-random, no solve), and v is solved once, on the merged problem.
-//     Placed on two different anchors they collapse the faces between them (qc_max 3e13).  So a group of coincident zeros becomes one
-//     zero of the summed index (`output_zeros`) at one input vertex: the zero vertex of the group
+//     Placed on two different anchors they collapse the faces between them (qc_max 3e13).  So a
+//     group of coincident zeros becomes one zero of the summed index (`output_zeros`) at one
+//     input vertex: the zero vertex of the group
 //     if it has one, else the common corner of its zero faces nearest to it in the flat metric
 //     (smallest tripod values).  The members' tripod vertices move to the one point where their
 //     prongs meet (on the shared edge (a, b), x_a from a; or the zero vertex: their barycentric
