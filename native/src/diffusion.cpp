@@ -63,9 +63,9 @@ class Diffuser {
  public:
   Diffuser(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F, double wmax,
            const DiffusionOptions& o, int first_stage = 1, int last_stage = 3,
-           std::vector<char>* visited = nullptr)
+           std::vector<char>* visited = nullptr, std::vector<double>* keys = nullptr)
       : c_(c), alpha_(alpha), F_(std::move(F)), o_(o), heap_(c.n_vertices), wmax_(wmax), first_(first_stage),
-        last_(last_stage), visited_in_(visited) {
+        last_(last_stage), visited_in_(visited), keys_out_(keys) {
     tau_ = o.tight_tolerance * wmax;
     guard_ = o.method == DiffusionMethod::ThreeStep && o.defer_pole_moves;
     threshold_ = o.tolerance * wmax;
@@ -103,7 +103,12 @@ class Diffuser {
     r.energy = energy_ = dirichlet_energy(alpha_, F_);
     r.moves = moves_;
     double worst = 0.0;
-    for (int v = 0; v < c_.n_vertices; ++v) worst = std::max(worst, step_key(v));
+    if (keys_out_) keys_out_->resize(c_.n_vertices);
+    for (int v = 0; v < c_.n_vertices; ++v) {
+      const double k = step_key(v);
+      worst = std::max(worst, k);
+      if (keys_out_) (*keys_out_)[v] = k;
+    }
     r.max_gradient = worst / wmax_;
     r.converged = !capped_ && worst <= threshold_;
     r.hit_move_cap = capped_;
@@ -390,6 +395,7 @@ class Diffuser {
   double wmax_;
   int first_ = 1, last_ = 3;
   std::vector<char>* visited_in_ = nullptr;  // Fast solver: visited flags kept across calls
+  std::vector<double>* keys_out_ = nullptr;  // Fast solver: the final step keys
   double tau_ = 0.0, threshold_ = 0.0, stage1_threshold_ = 0.0, energy_ = 0.0, initial_top_ = 0.0;
   long long moves_ = 0, max_moves_ = 0;
   bool capped_ = false;
@@ -411,8 +417,8 @@ namespace detail {
 
 DiffusionResult whitehead_stages(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F,
                                  double weight_max, const DiffusionOptions& opts, int first_stage, int last_stage,
-                                 std::vector<char>* visited) {
-  Diffuser d(c, alpha, std::move(F), weight_max, opts, first_stage, last_stage, visited);
+                                 std::vector<char>* visited, std::vector<double>* keys) {
+  Diffuser d(c, alpha, std::move(F), weight_max, opts, first_stage, last_stage, visited, keys);
   return d.run();
 }
 

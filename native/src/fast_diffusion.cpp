@@ -508,11 +508,18 @@ double worst_step(const Connectivity& c, const std::vector<double>& alpha, const
 
 // The vertices that still move (a descent step above the threshold, or any descent at a pole,
 // as in worst_step) and `rings` rings of neighbours around them: the patch of a local round.
+// `keys`, if not empty, are worst_step's per-vertex values on F (whitehead_stages computed them
+// for its convergence test), so the moving vertices are those above the threshold.
 std::vector<int> moving_patch(const Connectivity& c, const std::vector<double>& alpha, const std::vector<double>& F,
-                              double tau, double threshold, int rings) {
+                              double tau, double threshold, int rings, const std::vector<double>& keys) {
   std::vector<int> patch;
   std::vector<char> in(c.n_vertices, 0);
+  const bool keyed = static_cast<int>(keys.size()) == c.n_vertices;
   for (int v = 0; v < c.n_vertices; ++v) {
+    if (keyed) {
+      if (keys[v] > threshold) in[v] = 1, patch.push_back(v);
+      continue;
+    }
     const WhiteheadMove m = optimal_move(c, alpha, F, v, tau);
     if (m.descent && (m.gradient / m.weight_sum > threshold || vertex_index(c, F, v, tau) > 0))
       in[v] = 1, patch.push_back(v);
@@ -666,11 +673,11 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   const auto t3 = Clock::now();
   bool capped = moves >= cap;
 
-  // Whitehead stage 3 on F, to `tol`, at most `budget` moves.
-  auto whitehead = [&](double tol, long long budget) {
+  // Whitehead stage 3 on F, to `tol`, at most `budget` moves (with `keys`: the final step keys).
+  auto whitehead = [&](double tol, long long budget, std::vector<double>* keys = nullptr) {
     wo.tolerance = tol;
     wo.max_moves = std::max<long long>(1, std::min(budget, cap - moves));
-    DiffusionResult w = detail::whitehead_stages(c, alpha, std::move(F), weight_max, wo, 3, 3);
+    DiffusionResult w = detail::whitehead_stages(c, alpha, std::move(F), weight_max, wo, 3, 3, nullptr, keys);
     F = std::move(w.values);
     moves += w.moves;
     capped = moves >= cap;
@@ -690,6 +697,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   // repair moves left vertices moving (moving_patch): the rest of the mesh is balanced already.
   // A patch of half the mesh or more is solved as the whole mesh (its ordering is cached).
   std::vector<int> patch;
+  std::vector<double> keys;  // the last round's step keys (whitehead_stages)
   int local_streak = 0;
   const bool finish_only = round >= opts.fast.max_rounds;  // no rounds left for this pass
   for (; round < opts.fast.max_rounds && !capped && !converged; ++round) {
@@ -698,16 +706,25 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     local_streak = local ? local_streak + 1 : 0;
     r.local_rounds += local;
     const FixedCombinatoricsStep st = solve(F, local ? &patch : nullptr);
-    if (worst_step(c, alpha, F, tau, threshold) <= threshold) {
+    // The stopping rule right after the solve.  With the pole guard, the moves' first pass over
+    // the mesh is that test (their step keys are worst_step's values), so a call that makes no
+    // move and ends converged is a solve that converged, and their final pass gives the next
+    // patch's moving vertices: two passes over the mesh fewer per round, the same run.
+    const bool guard = opts.defer_pole_moves;
+    if (!guard && worst_step(c, alpha, F, tau, threshold) <= threshold) {
       converged = true;
       break;
     }
-    const DiffusionResult w = whitehead(opts.tolerance, repair);
+    const DiffusionResult w = whitehead(opts.tolerance, repair, guard ? &keys : nullptr);
+    if (guard && w.moves == 0 && w.converged) {
+      converged = true;
+      break;
+    }
     converged = w.converged;
     // The next round's patch, if the next round is local.
     patch.clear();
     if (local_streak < opts.fast.local_rounds && !converged)
-      patch = moving_patch(c, alpha, F, tau, threshold, opts.fast.local_rings);
+      patch = moving_patch(c, alpha, F, tau, threshold, opts.fast.local_rings, guard ? keys : std::vector<double>{});
     report("stage3", moves, w.energy, static_cast<double>(round + 1) / opts.fast.max_rounds);
     // Stalled: the solve changed nothing and every move left is deferred (it would create a
     // pole); further rounds would repeat this one (seen on gen:3:59: 200 identical rounds of 31

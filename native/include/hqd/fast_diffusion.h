@@ -98,9 +98,13 @@ namespace detail {
 /// Whitehead stages first..last (1..3) of the three-step diffusion on F (diffusion.cpp), with
 /// opts.max_moves as the move budget of this call.  `visited` (#V, or empty), if given, is the
 /// stage-1 visited set on entry and on return (the foliation graph is its complement).
+/// `keys` (#V on return), if given, receives each vertex's stopping-rule step on the returned
+/// values, as the convergence test computed it: the unclipped relative step of its optimal
+/// move (0 if none), a movable pole counting as twice the threshold in stage 3 with the pole
+/// guard (the same values worst_step computes in fast_diffusion.cpp).
 DiffusionResult whitehead_stages(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F,
                                  double weight_max, const DiffusionOptions& opts, int first_stage, int last_stage,
-                                 std::vector<char>* visited = nullptr);
+                                 std::vector<char>* visited = nullptr, std::vector<double>* keys = nullptr);
 }  // namespace detail
 
 }  // namespace hqd
