@@ -149,8 +149,10 @@ std::vector<double> soup_lengths(const MeshSoup& soup, const Connectivity& conn)
 // split (coarsening.h).  The loops' crossing counts and F(0) are carried down the coarsening
 // (exactly: the removal rule keeps their class); the coarsest level diffuses from its F(0),
 // each finer one from the level below's foliation, prolonged (start_options).  A level whose
-// run misses the requested stopping rule is dropped, and the next finer level starts from its
-// own F(0).  Empty if the mesh does not coarsen or the finest coarse level was dropped.  The
+// run from that start fails (misses the requested stopping rule, or keeps more than
+// kMaxPassedPoles poles) is run again from its own F(0); a level whose run from F(0) fails is
+// dropped, and the next finer level starts from its own F(0).  Empty if the mesh does not
+// coarsen or the finest coarse level was dropped.  The
 // result lives on conn's edges and can show poles: pairs carried across flips, or one the coarse
 // run left stuck (start_options; foliate_on redoes a run that still ends with one from F(0)).
 std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<double>& length,
@@ -195,15 +197,29 @@ std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<
       d.class_reference = L.functions[0];
       d.tolerance *= kStartTolerance;
     }
-    const DiffusionResult r = diffuse(L.conn, alpha, F.empty() ? L.functions[0] : std::move(F), wmax, d);
+    const bool from_start = !F.empty();
+    DiffusionResult r = diffuse(L.conn, alpha, from_start ? std::move(F) : L.functions[0], wmax, d);
     // A run that keeps a stuck pole or two is still a foliation of the class (no repair was
     // made), and the next finer level leads them away in its stages 1 and 2 (start_options):
     // gen:3:33 with the benchmark's loop, 3 solves on the input mesh against 70.  More than
     // kMaxPassedPoles make a poor start (wheel_28k: 11 and 21 on two levels, 9.6 s of stages 1
     // and 2 on the input mesh, then redone from F(0)).
-    const Classification kc = classify(L.conn, r.values, tau);
-    if (!meets_requested_rule(r, opts.diffusion.tolerance) || kc.invalid_faces > 0 ||
-        static_cast<int>(kc.poles.size()) > kMaxPassedPoles) {
+    auto failed = [&] {
+      const Classification kc = classify(L.conn, r.values, tau);
+      return !meets_requested_rule(r, opts.diffusion.tolerance) || kc.invalid_faces > 0 ||
+             static_cast<int>(kc.poles.size()) > kMaxPassedPoles;
+    };
+    // Where the run from the level below's start fails, this level's own F(0) usually does
+    // not: deckel_5k's handles, whose finest coarse level (1,250 vertices) kept 6 poles from
+    // its start, got no start at all and ran from F(0) on the input (54 rounds, 117 solves).
+    // The levels below are then not carried (the start counts from this level).
+    if (from_start && failed()) {
+      DiffusionOptions own = base;
+      own.loop_odd_edges = d.loop_odd_edges;
+      r = diffuse(L.conn, alpha, L.functions[0], wmax, own);
+      used = 0;
+    }
+    if (failed()) {
       F.clear();  // the next finer level starts from its own F(0)
       used = 0;
       continue;

@@ -313,6 +313,36 @@ TEST(Coarsening, AnotherCoarseningFinishesWhereTheFirstEndsWithAPole) {
   EXPECT_THROW(with_threads("2", cancel), Cancelled);
 }
 
+// Genus 5, its automatic handle loops: the finest coarse level's run from the level below keeps
+// more poles than a start may pass on, and the level is run again from its own F(0) instead of
+// being dropped (which left the input mesh with no start: the run from F(0) there made 20
+// solves against 5).  The run from that start is pole-free, converged, with zeros of index
+// 4 - 4g, every loop's class-test measure at least its weight, and the energy of the run from
+// F(0) to 1e-6 (a neighbouring combinatorial minimum, 2e-7 above it: docs/benchmarks.md).
+TEST(Coarsening, ACoarseLevelWhoseStartFailsRunsFromItsOwnF0) {
+  const auto L = test::load_tri_mesh(generate_surface({5, 40}));
+  const Connectivity c = build_connectivity(L.mesh);
+  const auto loops = automatic_loops(L.mesh, c, 5, {});
+  FoliateOptions off;
+  off.coarse_to_fine = false;
+  const FoliateResult a = foliate(L.mesh, L.report, loops, {});
+  const FoliateResult b = foliate(L.mesh, L.report, loops, off);
+  ASSERT_GE(a.coarse_attempts, 1) << "no coarse start was made";
+  ASSERT_FALSE(a.coarse_redone);
+  EXPECT_GT(a.coarse_levels, 0);
+  EXPECT_TRUE(a.diffusion.converged);
+  const Classification& s = a.intrinsic ? a.working_singularities : a.singularities;
+  EXPECT_TRUE(s.poles.empty());
+  EXPECT_EQ(s.invalid_faces, 0);
+  int sum = 0;
+  for (const auto& z : s.zeros) sum += z.index;
+  EXPECT_EQ(sum, 4 - 4 * 5);
+  for (const auto& loop : a.loops)
+    EXPECT_GE(odd_path_measure(c, a.diffusion.values, loop.rungs), loop.weight - 1e-7);
+  EXPECT_NEAR(a.diffusion.energy, b.diffusion.energy, 1e-6 * b.diffusion.energy);
+  EXPECT_LT(a.diffusion.solves, b.diffusion.solves);
+}
+
 TEST(Coarsening, RefusesMismatchedSizes) {
   const TriMesh mesh = generate_surface({1, 8});
   const Connectivity c = build_connectivity(mesh);
