@@ -508,16 +508,16 @@ double worst_step(const Connectivity& c, const std::vector<double>& alpha, const
 
 // The vertices that still move (a descent step above the threshold, or any descent at a pole,
 // as in worst_step) and `rings` rings of neighbours around them: the patch of a local round.
-// `keys`, if not empty, are worst_step's per-vertex values on F (whitehead_stages computed them
-// for its convergence test), so the moving vertices are those above the threshold.
+// `keys`, if given, are worst_step's per-vertex values on F (whitehead_stages computed them for
+// its convergence test), so the moving vertices are those above the threshold.
 std::vector<int> moving_patch(const Connectivity& c, const std::vector<double>& alpha, const std::vector<double>& F,
-                              double tau, double threshold, int rings, const std::vector<double>& keys) {
+                              double tau, double threshold, int rings, const std::vector<double>* keys) {
   std::vector<int> patch;
   std::vector<char> in(c.n_vertices, 0);
-  const bool keyed = static_cast<int>(keys.size()) == c.n_vertices;
+  const bool keyed = keys && static_cast<int>(keys->size()) == c.n_vertices;
   for (int v = 0; v < c.n_vertices; ++v) {
     if (keyed) {
-      if (keys[v] > threshold) in[v] = 1, patch.push_back(v);
+      if ((*keys)[v] > threshold) in[v] = 1, patch.push_back(v);
       continue;
     }
     const WhiteheadMove m = optimal_move(c, alpha, F, v, tau);
@@ -724,7 +724,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     // The next round's patch, if the next round is local.
     patch.clear();
     if (local_streak < opts.fast.local_rounds && !converged)
-      patch = moving_patch(c, alpha, F, tau, threshold, opts.fast.local_rings, guard ? keys : std::vector<double>{});
+      patch = moving_patch(c, alpha, F, tau, threshold, opts.fast.local_rings, guard ? &keys : nullptr);
     report("stage3", moves, w.energy, static_cast<double>(round + 1) / opts.fast.max_rounds);
     // Stalled: the solve changed nothing and every move left is deferred (it would create a
     // pole); further rounds would repeat this one (seen on gen:3:59: 200 identical rounds of 31
