@@ -3,6 +3,7 @@
 #include "hqd/errors.h"
 
 #include "graph_search.h"
+#include "parallel.h"
 
 #include <algorithm>
 #include <limits>
@@ -51,29 +52,32 @@ ShortestPaths dijkstra(const Connectivity& c, const std::vector<double>& len, in
   return sp;
 }
 
-// Farthest-point sampling from `first` within `passable` (all if empty).
-std::vector<int> spread_roots(const Connectivity& c, const std::vector<double>& len, int first, int count,
-                              const std::vector<char>& passable = {}) {
-  std::vector<int> roots{first};
-  std::vector<double> nearest = dijkstra(c, len, first, passable).dist;
+// Farthest-point sampling from `first` within `passable` (all if empty): the roots' shortest-path
+// trees, in the order the roots were picked (each tree's root is the vertex with parent -1 and
+// distance 0; the sampling needs every root's tree anyway).
+std::vector<ShortestPaths> spread_roots(const Connectivity& c, const std::vector<double>& len, int first, int count,
+                                        const std::vector<char>& passable = {}) {
+  std::vector<ShortestPaths> trees;
+  trees.push_back(dijkstra(c, len, first, passable));
+  std::vector<double> nearest = trees.back().dist;
   for (int v = 0; v < c.n_vertices; ++v)  // outside: never picked; not reached: picked first
     if (!passable.empty() && !passable[v]) nearest[v] = -1.0;
-  while (static_cast<int>(roots.size()) < count) {
+  while (static_cast<int>(trees.size()) < count) {
     const int far = static_cast<int>(std::max_element(nearest.begin(), nearest.end()) - nearest.begin());
     if (nearest[far] < 0.0) break;
-    roots.push_back(far);
-    const auto d = dijkstra(c, len, far, passable).dist;
+    trees.push_back(dijkstra(c, len, far, passable));
+    const auto& d = trees.back().dist;
     for (int v = 0; v < c.n_vertices; ++v) nearest[v] = std::min(nearest[v], d[v]);
   }
-  return roots;
+  return trees;
 }
 
-// Greedy homotopy generators from one root, within the vertices marked in `passable` (all if
-// empty; the faces that leave them count as one face), shortest first.
-std::vector<std::vector<int>> generator_loops(const Connectivity& c, const std::vector<double>& len, int root,
-                                              const std::vector<char>& passable = {}) {
+// Greedy homotopy generators from one root, given its shortest-path tree within the vertices
+// marked in `passable` (all if empty; the faces that leave them count as one face), shortest
+// first.
+std::vector<std::vector<int>> generator_loops(const Connectivity& c, const std::vector<double>& len,
+                                              const ShortestPaths& sp, const std::vector<char>& passable = {}) {
   std::vector<std::vector<int>> out;
-  const ShortestPaths sp = dijkstra(c, len, root, passable);
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<char> in_tree(c.n_edges, 0);
   for (int v = 0; v < c.n_vertices; ++v)
@@ -114,16 +118,26 @@ std::vector<double> edge_lengths(const TriMesh& mesh, const Connectivity& c) {
   return len;
 }
 
+// The generators of every root's tree, root after root in the sampling's order.  The roots'
+// trees are independent, so they are taken on worker threads; each writes its own list, and
+// the lists are joined in order (the same loops for any number of threads).
+std::vector<std::vector<int>> rooted_generators(const Connectivity& c, const std::vector<double>& len, int first,
+                                                int roots, const std::vector<char>& passable = {}) {
+  const std::vector<ShortestPaths> trees = spread_roots(c, len, first, roots, passable);
+  std::vector<std::vector<std::vector<int>>> per_root(trees.size());
+  detail::parallel_for(static_cast<int>(trees.size()), 1, [&](int b, int e) {
+    for (int i = b; i < e; ++i) per_root[i] = generator_loops(c, len, trees[i], passable);
+  });
+  std::vector<std::vector<int>> out;
+  for (auto& loops : per_root)
+    out.insert(out.end(), std::make_move_iterator(loops.begin()), std::make_move_iterator(loops.end()));
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::vector<int>> candidate_loops(const TriMesh& mesh, const Connectivity& c, const LoopSearchOptions& opts) {
-  const auto len = edge_lengths(mesh, c);
-  std::vector<std::vector<int>> out;
-  for (int root : spread_roots(c, len, 0, opts.roots)) {
-    auto loops = generator_loops(c, len, root);
-    out.insert(out.end(), std::make_move_iterator(loops.begin()), std::make_move_iterator(loops.end()));
-  }
-  return out;
+  return rooted_generators(c, edge_lengths(mesh, c), 0, opts.roots);
 }
 
 std::vector<Loop> greedy_admissible(const Connectivity& c, int genus, const std::vector<std::vector<int>>& candidates,
@@ -188,11 +202,7 @@ bool add_shortest_generator(const TriMesh& mesh, const Connectivity& c, int genu
                             const std::vector<double>& len, const std::vector<char>& passable, std::vector<Loop>& kept) {
   const int first = static_cast<int>(std::find(passable.begin(), passable.end(), 1) - passable.begin());
   if (first == c.n_vertices) return false;
-  std::vector<std::vector<int>> cand;
-  for (int root : spread_roots(c, len, first, o.roots, passable)) {
-    auto loops = generator_loops(c, len, root, passable);
-    cand.insert(cand.end(), std::make_move_iterator(loops.begin()), std::make_move_iterator(loops.end()));
-  }
+  std::vector<std::vector<int>> cand = rooted_generators(c, len, first, o.roots, passable);
   std::vector<double> length(cand.size());
   for (size_t i = 0; i < cand.size(); ++i) length[i] = loop_length(mesh, cand[i]);
   std::vector<int> order(cand.size());

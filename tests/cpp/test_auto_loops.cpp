@@ -5,6 +5,10 @@
 
 #include "hqd/generate.h"
 
+#include <cstdlib>
+#include <string>
+#include <vector>
+
 using namespace hqd;
 
 namespace {
@@ -68,6 +72,28 @@ TEST(AutoLoops, ProceduralGenusOneToSix) {
   // the tunnel loop goes around the hole (24 edges).
   EXPECT_EQ(automatic_loops(torus.mesh, c, 1, {AutoLoopMode::Handles}).front().vertices.size(), 10u);
   EXPECT_EQ(automatic_loops(torus.mesh, c, 1, {AutoLoopMode::Tunnels}).front().vertices.size(), 24u);
+}
+
+// The candidate families of the roots are found on worker threads (one list per root, joined
+// in the roots' order): the same loops on 1, 2 or 5 threads, and run after run.
+TEST(AutoLoops, SameLoopsOnAnyNumberOfThreads) {
+  const auto m = test::load_tri_mesh(generate_surface({3, 16}));
+  const auto c = build_connectivity(m.mesh);
+  const char* was = std::getenv("HQD_THREADS");
+  const std::string saved = was ? was : "";
+  for (AutoLoopMode mode : {AutoLoopMode::Handles, AutoLoopMode::Tunnels, AutoLoopMode::Pants}) {
+    std::vector<std::vector<int>> first;
+    for (const char* n : {"1", "2", "5", "2"}) {
+      setenv("HQD_THREADS", n, 1);
+      std::vector<std::vector<int>> got;
+      for (const Loop& L : automatic_loops(m.mesh, c, 3, {mode})) got.push_back(L.vertices);
+      if (first.empty()) first = got;
+      EXPECT_EQ(got, first) << auto_loop_mode_name(mode) << " on " << n << " threads";
+    }
+    EXPECT_EQ(first.size(), mode == AutoLoopMode::Pants ? 6u : 3u);
+  }
+  if (was) setenv("HQD_THREADS", saved.c_str(), 1);
+  else unsetenv("HQD_THREADS");
 }
 
 // The pretzel of generate_surface is a row of g fused rings: tubes meeting at 2g - 2 trivalent
