@@ -710,7 +710,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
     // the mesh is that test (their step keys are worst_step's values), so a call that makes no
     // move and ends converged is a solve that converged, and their final pass gives the next
     // patch's moving vertices: two passes over the mesh fewer per round, the same run.
-    const bool guard = opts.defer_pole_moves;
+    const bool guard = opts.method == DiffusionMethod::ThreeStep && opts.defer_pole_moves;  // as the moves' own
     if (!guard && worst_step(c, alpha, F, tau, threshold) <= threshold) {
       converged = true;
       break;

@@ -52,25 +52,31 @@ ShortestPaths dijkstra(const Connectivity& c, const std::vector<double>& len, in
   return sp;
 }
 
-// Farthest-point sampling from `first` within `passable` (all if empty): the roots' shortest-path
-// trees, in the order the roots were picked (each tree's root is the vertex with parent -1 and
-// distance 0; the sampling needs every root's tree anyway).
-std::vector<ShortestPaths> spread_roots(const Connectivity& c, const std::vector<double>& len, int first, int count,
-                                        const std::vector<char>& passable = {}) {
-  std::vector<ShortestPaths> trees;
-  trees.push_back(dijkstra(c, len, first, passable));
-  std::vector<double> nearest = trees.back().dist;
+// Farthest-point sampling from `first` within `passable` (all if empty).  The sampling computes
+// every root's shortest-path tree; with `trees`, they are kept there (one per root, in order).
+std::vector<int> spread_roots(const Connectivity& c, const std::vector<double>& len, int first, int count,
+                              const std::vector<char>& passable = {}, std::vector<ShortestPaths>* trees = nullptr) {
+  std::vector<int> roots{first};
+  ShortestPaths sp = dijkstra(c, len, first, passable);
+  std::vector<double> nearest = sp.dist;
+  if (trees) trees->push_back(std::move(sp));
   for (int v = 0; v < c.n_vertices; ++v)  // outside: never picked; not reached: picked first
     if (!passable.empty() && !passable[v]) nearest[v] = -1.0;
-  while (static_cast<int>(trees.size()) < count) {
+  while (static_cast<int>(roots.size()) < count) {
     const int far = static_cast<int>(std::max_element(nearest.begin(), nearest.end()) - nearest.begin());
     if (nearest[far] < 0.0) break;
-    trees.push_back(dijkstra(c, len, far, passable));
-    const auto& d = trees.back().dist;
-    for (int v = 0; v < c.n_vertices; ++v) nearest[v] = std::min(nearest[v], d[v]);
+    roots.push_back(far);
+    ShortestPaths t = dijkstra(c, len, far, passable);
+    for (int v = 0; v < c.n_vertices; ++v) nearest[v] = std::min(nearest[v], t.dist[v]);
+    if (trees) trees->push_back(std::move(t));
   }
-  return trees;
+  return roots;
 }
+
+// Trees the sampling keeps for the generators (16 B per vertex each: 77 MB at 300k vertices);
+// with more roots (handle_loops retries with 32 and 64) each worker computes its roots' trees
+// again, one at a time, as the sampling did.
+constexpr int kKeptTrees = 16;
 
 // Greedy homotopy generators from one root, given its shortest-path tree within the vertices
 // marked in `passable` (all if empty; the faces that leave them count as one face), shortest
@@ -122,11 +128,14 @@ std::vector<double> edge_lengths(const TriMesh& mesh, const Connectivity& c) {
 // trees are independent, so they are taken on worker threads; each writes its own list, and
 // the lists are joined in order (the same loops for any number of threads).
 std::vector<std::vector<int>> rooted_generators(const Connectivity& c, const std::vector<double>& len, int first,
-                                                int roots, const std::vector<char>& passable = {}) {
-  const std::vector<ShortestPaths> trees = spread_roots(c, len, first, roots, passable);
-  std::vector<std::vector<std::vector<int>>> per_root(trees.size());
-  detail::parallel_for(static_cast<int>(trees.size()), 1, [&](int b, int e) {
-    for (int i = b; i < e; ++i) per_root[i] = generator_loops(c, len, trees[i], passable);
+                                                int count, const std::vector<char>& passable = {}) {
+  std::vector<ShortestPaths> trees;
+  const std::vector<int> roots = spread_roots(c, len, first, count, passable, count <= kKeptTrees ? &trees : nullptr);
+  std::vector<std::vector<std::vector<int>>> per_root(roots.size());
+  detail::parallel_for(static_cast<int>(roots.size()), 1, [&](int b, int e) {
+    for (int i = b; i < e; ++i)
+      per_root[i] = trees.empty() ? generator_loops(c, len, dijkstra(c, len, roots[i], passable), passable)
+                                  : generator_loops(c, len, trees[i], passable);
   });
   std::vector<std::vector<int>> out;
   for (auto& loops : per_root)

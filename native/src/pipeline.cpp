@@ -213,13 +213,15 @@ std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<
     // not: deckel_5k's handles, whose finest coarse level (1,250 vertices) kept 6 poles from
     // its start, got no start at all and ran from F(0) on the input (54 rounds, 117 solves).
     // The levels below are then not carried (the start counts from this level).
-    if (from_start && failed()) {
+    bool bad = failed();
+    if (from_start && bad) {
       DiffusionOptions own = base;
       own.loop_odd_edges = d.loop_odd_edges;
       r = diffuse(L.conn, alpha, L.functions[0], wmax, own);
       used = 0;
+      bad = failed();
     }
-    if (failed()) {
+    if (bad) {
       F.clear();  // the next finer level starts from its own F(0)
       used = 0;
       continue;

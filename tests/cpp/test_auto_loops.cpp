@@ -5,6 +5,7 @@
 
 #include "hqd/generate.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -79,21 +80,34 @@ TEST(AutoLoops, ProceduralGenusOneToSix) {
 TEST(AutoLoops, SameLoopsOnAnyNumberOfThreads) {
   const auto m = test::load_tri_mesh(generate_surface({3, 16}));
   const auto c = build_connectivity(m.mesh);
-  const char* was = std::getenv("HQD_THREADS");
-  const std::string saved = was ? was : "";
+  struct RestoreThreads {  // HQD_THREADS as it was, however the test ends
+    const char* was = std::getenv("HQD_THREADS");
+    const std::string saved = was ? was : "";
+    ~RestoreThreads() {
+      if (was) setenv("HQD_THREADS", saved.c_str(), 1);
+      else unsetenv("HQD_THREADS");
+    }
+  } restore;
   for (AutoLoopMode mode : {AutoLoopMode::Handles, AutoLoopMode::Tunnels, AutoLoopMode::Pants}) {
-    std::vector<std::vector<int>> first;
-    for (const char* n : {"1", "2", "5", "2"}) {
+    auto loops_on = [&](const char* n) {
       setenv("HQD_THREADS", n, 1);
       std::vector<std::vector<int>> got;
       for (const Loop& L : automatic_loops(m.mesh, c, 3, {mode})) got.push_back(L.vertices);
-      if (first.empty()) first = got;
-      EXPECT_EQ(got, first) << auto_loop_mode_name(mode) << " on " << n << " threads";
-    }
-    EXPECT_EQ(first.size(), mode == AutoLoopMode::Pants ? 6u : 3u);
+      return got;
+    };
+    const auto one = loops_on("1");
+    ASSERT_EQ(one.size(), mode == AutoLoopMode::Pants ? 6u : 3u) << auto_loop_mode_name(mode);
+    for (const char* n : {"2", "5", "2"})
+      EXPECT_EQ(loops_on(n), one) << auto_loop_mode_name(mode) << " on " << n << " threads";
   }
-  if (was) setenv("HQD_THREADS", saved.c_str(), 1);
-  else unsetenv("HQD_THREADS");
+  // Up to 16 roots the sampling's trees are kept for the generators, beyond that each is
+  // computed again: the roots are picked one after another, so 17 roots are the 16 and one more,
+  // and their generators the 16 roots' followed by the last one's.
+  setenv("HQD_THREADS", "2", 1);
+  const auto sixteen = candidate_loops(m.mesh, c, {16});
+  const auto seventeen = candidate_loops(m.mesh, c, {17});
+  ASSERT_GT(seventeen.size(), sixteen.size());
+  EXPECT_TRUE(std::equal(sixteen.begin(), sixteen.end(), seventeen.begin()));
 }
 
 // The pretzel of generate_surface is a row of g fused rings: tubes meeting at 2g - 2 trivalent

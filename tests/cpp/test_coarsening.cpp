@@ -329,7 +329,9 @@ TEST(Coarsening, ACoarseLevelWhoseStartFailsRunsFromItsOwnF0) {
   const FoliateResult b = foliate(L.mesh, L.report, loops, off);
   ASSERT_GE(a.coarse_attempts, 1) << "no coarse start was made";
   ASSERT_FALSE(a.coarse_redone);
-  EXPECT_GT(a.coarse_levels, 0);
+  // The finest of its three coarse levels is the one run again: the start carries that level
+  // alone.  Three would mean its run from the start passed: the test then needs another case.
+  EXPECT_EQ(a.coarse_levels, 1);
   EXPECT_TRUE(a.diffusion.converged);
   const Classification& s = a.intrinsic ? a.working_singularities : a.singularities;
   EXPECT_TRUE(s.poles.empty());
