@@ -33,7 +33,7 @@ int vertex_index(const Connectivity& c, const std::vector<double>& F, int v, dou
   int O = 0, Z = 0;
   const int b = c.star_begin[v], n = c.valence(v);
   for (int k = 0; k < n; ++k) {
-    const double a0 = F[c.star_spoke[b + k]], a1 = F[c.star_spoke[b + (k + 1) % n]];
+    const double a0 = F[c.star_spoke[b + k]], a1 = F[c.star_spoke[b + (k + 1 == n ? 0 : k + 1)]];
     O += std::abs(F[c.star_rim[b + k]] - a0 - a1) <= tau ? 1 : 0;
     Z += a0 <= tau ? 1 : 0;
   }
@@ -89,7 +89,9 @@ WhiteheadMove optimal_move(const Connectivity& c, const std::vector<double>& alp
                            int v, double tau) {
   WhiteheadMove m;
   const int b = c.star_begin[v], n = c.valence(v);
-  // This runs millions of times per diffusion: stack buffers for the usual valences.
+  // This runs millions of times per diffusion: stack buffers for the usual valences, and star
+  // positions wrapped by a subtraction rather than `%` (an integer division each).
+  auto wrap = [n](int k) { return k >= n ? k - n : k; };
   constexpr int kStack = 32;
   double a_buf[kStack], al_buf[kStack], rim_buf[kStack];
   char tight_buf[kStack];
@@ -111,7 +113,7 @@ WhiteheadMove optimal_move(const Connectivity& c, const std::vector<double>& alp
     W += al[k];
   }
   for (int k = 0; k < n; ++k) {
-    tight[k] = std::abs(rim[k] - a[k] - a[(k + 1) % n]) <= tau;
+    tight[k] = std::abs(rim[k] - a[k] - a[wrap(k + 1)]) <= tau;
     n_tight += tight[k];
   }
   m.weight_sum = W;
@@ -122,7 +124,7 @@ WhiteheadMove optimal_move(const Connectivity& c, const std::vector<double>& alp
   auto consider = [&](int first, int size) {
     double A = 0.0;
     for (int j = 0; j < size; ++j) {
-      const int k = (first + j) % n;
+      const int k = wrap(first + j);
       if (a[k] <= tau) return;  // a sector holding a zero spoke never decreases
       A += al[k] * a[k];
     }
@@ -142,9 +144,9 @@ WhiteheadMove optimal_move(const Connectivity& c, const std::vector<double>& alp
         break;
       }
     for (int j = 1, prev = t0; j <= n; ++j) {
-      const int k = (t0 + j) % n;
+      const int k = wrap(t0 + j);
       if (!tight[k]) continue;
-      consider((prev + 1) % n, ((k - prev) % n + n) % n);
+      consider(wrap(prev + 1), k >= prev ? k - prev : k - prev + n);
       prev = k;
     }
   }
@@ -154,7 +156,7 @@ WhiteheadMove optimal_move(const Connectivity& c, const std::vector<double>& alp
   m.descent = true;
   m.delta = m.gradient / W;
   for (int j = 0; j < m.sector_size; ++j) {
-    const int k = (m.sector_first + j) % n;
+    const int k = wrap(m.sector_first + j);
     if (a[k] <= m.delta) {
       m.delta = a[k];
       m.snap_spoke = k;
@@ -164,8 +166,8 @@ WhiteheadMove optimal_move(const Connectivity& c, const std::vector<double>& alp
   // Corners with both spokes in the sector go tight at (a_k + a_{k+1} - c_k) / 2.
   const int inner = m.sector_size == n ? n : m.sector_size - 1;
   for (int j = 0; j < inner; ++j) {
-    const int k = (m.sector_first + j) % n;
-    const double event = 0.5 * (a[k] + a[(k + 1) % n] - rim[k]);
+    const int k = wrap(m.sector_first + j);
+    const double event = 0.5 * (a[k] + a[wrap(k + 1)] - rim[k]);
     if (event < m.delta) {
       m.delta = std::max(event, 0.0);
       m.snap_spoke = -1;
@@ -179,7 +181,7 @@ void apply_move(const Connectivity& c, std::vector<double>& F, int v, const Whit
   if (!m.descent) return;
   const int b = c.star_begin[v], n = c.valence(v);
   for (int k = 0; k < n; ++k) {
-    const int rel = ((k - m.sector_first) % n + n) % n;
+    const int rel = k >= m.sector_first ? k - m.sector_first : k - m.sector_first + n;
     double& x = F[c.star_spoke[b + k]];
     x += rel < m.sector_size ? -m.delta : m.delta;
     if (x < 0.0) x = 0.0;
