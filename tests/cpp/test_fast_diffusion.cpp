@@ -5,6 +5,7 @@
 
 #include "hqd/fast_diffusion.h"
 #include "hqd/generate.h"
+#include "hqd/loop_search.h"
 
 #include <algorithm>
 #include <cmath>
@@ -262,6 +263,36 @@ TEST(FastDiffusion, LocalRoundsReachTheSameFoliation) {
   EXPECT_EQ(diffused(a).invalid_faces, 0);
   EXPECT_LT(edge_difference(a, b, weight_max(loops)), 1e-6);
   EXPECT_NEAR(a.diffusion.energy, b.diffusion.energy, 1e-9 * b.diffusion.energy);
+  EXPECT_EQ(zeros_of(a), zeros_of(b));
+}
+
+// The first round solves a patch too when few vertices still move before it: stage 1's last
+// solve (from a coarse start, around the start's poles) was over the whole mesh, and another
+// one would mostly repeat it.  On generate_surface({4, 25}) with its handles, every round of the
+// run from its start is local (with the first round over the whole mesh, first_round_patch
+// off, at most all but one are), and the run ends where whole-mesh rounds do.
+TEST(FastDiffusion, TheFirstRoundSolvesAPatchWhenFewVerticesMove) {
+  const auto L = test::load_tri_mesh(generate_surface({4, 25}));
+  const Connectivity c = build_connectivity(L.mesh);
+  const auto loops = automatic_loops(L.mesh, c, 4, {});
+  FoliateOptions whole, first_whole;
+  whole.diffusion.fast.local_rounds = 0;
+  first_whole.diffusion.fast.first_round_patch = false;  // the rule before
+  const auto a = foliate(L.mesh, L.report, loops, {});
+  const auto b = foliate(L.mesh, L.report, loops, whole);
+  const auto before = foliate(L.mesh, L.report, loops, first_whole);
+  ASSERT_GE(a.coarse_attempts, 1) << "no coarse start: the test needs another case";
+  ASSERT_FALSE(a.coarse_redone);
+  ASSERT_TRUE(a.diffusion.converged);
+  ASSERT_TRUE(b.diffusion.converged);
+  ASSERT_GE(a.diffusion.rounds, 1) << "no round: the test needs another case";
+  EXPECT_EQ(a.diffusion.local_rounds, a.diffusion.rounds) << "the first round solved the whole mesh";
+  EXPECT_EQ(b.diffusion.local_rounds, 0);
+  ASSERT_GE(before.diffusion.rounds, 1);
+  EXPECT_LT(before.diffusion.local_rounds, before.diffusion.rounds);
+  EXPECT_TRUE(diffused(a).poles.empty());
+  EXPECT_EQ(diffused(a).invalid_faces, 0);
+  EXPECT_NEAR(a.diffusion.energy, b.diffusion.energy, 1e-6 * b.diffusion.energy);
   EXPECT_EQ(zeros_of(a), zeros_of(b));
 }
 

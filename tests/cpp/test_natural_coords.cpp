@@ -553,6 +553,7 @@ TEST(NaturalCoords, ALevelSeamArcTakesItsSignFromTheHolonomy) {
     // The run as the case was found: with the escape (pole_escape.h) it ends elsewhere, at a
     // 0.5% lower energy with 4 zeros, and the map is good (qc_mean 1.054, 2 flipped faces).
     o.escape_start_poles = false;
+    o.diffusion.fast.first_round_patch = false;  // likewise: with it the run ends elsewhere (7 zeros)
     y.f = foliate(y.loaded.mesh, y.loaded.report, {loops.at(0)}, o);
     return y;
   });

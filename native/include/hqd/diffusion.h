@@ -60,6 +60,9 @@ struct FastDiffusionOptions {
                                   ///< in max_rounds, and always use SimplicialLDLT
                                   ///< (gen:2:129, 100k vertices: 51 s -> 23 s; docs/benchmarks.md)
   int local_rings = 8;            ///< rings of neighbours added around the moving vertices
+  bool first_round_patch = true;  ///< the first round too solves a patch if few vertices still move
+                                  ///< before it (after stage 1's last solve); false: it solves the
+                                  ///< whole mesh, as before (for comparison; docs/benchmarks.md)
   FastFactorization factorization = FastFactorization::Auto;
   bool fallback = true;           ///< redo with the Whitehead solver if Fast ends with a pole or
                                   ///< unconverged, on a mesh of at most fallback_max_vertices
