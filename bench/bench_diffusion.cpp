@@ -5,10 +5,12 @@
 //   bench_diffusion compare [--configs N] [--tol T] [--cap MOVES] [--warm T] [--repair MOVES]
 //                           [--sweep MOVES] [--only whitehead|fast] [--cholmod] MESH...
 //   bench_diffusion series [--tol T] [--whitehead-up-to NV] [--uv] MESH_OR_GENERATOR...
+//   bench_diffusion kernel [--tol T] MESH_OR_GENERATOR...
 //   (compare and series also take --fixed-zero-spokes: the first Fast rule, --no-absorb: Fast
 //   without absorbing stuck poles, --no-pole-repair: Fast without pole_repair.h, and --no-local:
 //   every Fast round solving the whole mesh, --local-rounds N: N patch rounds between two
-//   whole-mesh ones (FastDiffusionOptions::local_rounds), all for
+//   whole-mesh ones (FastDiffusionOptions::local_rounds), --no-first-patch: the first round
+//   solving the whole mesh (FastDiffusionOptions::first_round_patch), all for
 //   comparison; every mode takes --triangulation clamp|intrinsic|auto, default clamp: the input
 //   triangulation, and --loops handles|tunnels|pants: that automatic system instead of the
 //   shuffled configurations, and --stage1-tol T: DiffusionOptions::stage1_tolerance, 1 for
@@ -31,6 +33,9 @@
 // (and Whitehead up to NV vertices) on each mesh, with the seconds of stage 1 among the total, and
 // fits seconds ~ n^p by least squares in log-log;
 // with --uv it also times natural_coordinates() on the result (loops to UVs = both).
+// `kernel` times the single-vertex kernels of every Whitehead move, optimal_move and
+// vertex_index (foliation.h), over every vertex of each mesh's Fast foliation: 100 passes, best
+// of 3, in nanoseconds per vertex (a checksum of their outputs beside it, to compare builds).
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
@@ -47,6 +52,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <set>
 #include <string>
@@ -295,6 +301,7 @@ struct FastKnobs {
   bool no_pole_repair = false;     // --no-pole-repair: Fast without pole_repair.h (comparison)
   bool no_local = false;           // --no-local: every Fast round solves the whole mesh (comparison)
   int local_rounds = -1;           // --local-rounds N: FastDiffusionOptions::local_rounds (< 0: default)
+  bool no_first_patch = false;     // --no-first-patch: the first round solves the whole mesh (comparison)
   bool no_c2f = false;             // --no-coarse-to-fine: FoliateOptions::coarse_to_fine off
   bool subdivision_only = false;   // --subdivision-only: FoliateOptions::coarse_intrinsic off
   bool no_escape = false;          // --no-escape: FoliateOptions::escape_start_poles off
@@ -317,6 +324,7 @@ FoliateOptions solver_options(DiffusionSolver solver, double tol, long long cap,
   if (k.no_pole_repair) o.diffusion.fast.pole_repair_passes = 0;
   if (k.no_local) o.diffusion.fast.local_rounds = 0;
   if (k.local_rounds >= 0) o.diffusion.fast.local_rounds = k.local_rounds;
+  if (k.no_first_patch) o.diffusion.fast.first_round_patch = false;
   o.triangulation = g_triangulation;
   o.coarse_to_fine = !k.no_c2f;
   o.coarse_intrinsic = !k.subdivision_only;
@@ -408,12 +416,38 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
   return 0;
 }
 
+int kernel(const std::vector<std::string>& meshes, double tol) {
+  std::printf("| mesh | vertices | ns per vertex | checksum |\n|---|---:|---:|---|\n");
+  for (const auto& arg : meshes) {
+    const auto m = load(arg);
+    const auto configs = configurations(m, 1, 1);
+    if (configs.empty()) continue;
+    const FoliateResult r = run(m, configs[0], DiffusionMethod::ThreeStep, tol, 0, DiffusionSolver::Fast);
+    const Connectivity& c = r.intrinsic ? r.working.conn : r.conn;
+    const std::vector<double>& F = r.intrinsic ? r.working_values : r.diffusion.values;
+    double best = std::numeric_limits<double>::infinity(), sum = 0.0;
+    for (int rep = 0; rep < 3; ++rep) {
+      sum = 0.0;
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int pass = 0; pass < 100; ++pass)
+        for (int v = 0; v < c.n_vertices; ++v) {
+          const WhiteheadMove mv = optimal_move(c, r.alpha, F, v, r.tau);
+          sum += mv.delta + mv.sector_first + mv.sector_size + vertex_index(c, F, v, r.tau);
+        }
+      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::printf("| %s | %d | %.1f | %.17g |\n", label(arg).c_str(), c.n_vertices, best / (100.0 * c.n_vertices) * 1e9, sum);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series [--configs N] [--tol T] [--stage1-tol T] [--cap MOVES] "
-                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--local-rounds N] [--no-coarse-to-fine] [--subdivision-only] [--no-escape] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
+    std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series|kernel [--configs N] [--tol T] [--stage1-tol T] [--cap MOVES] "
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--local-rounds N] [--no-first-patch] [--no-coarse-to-fine] [--subdivision-only] [--no-escape] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -443,6 +477,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-absorb")) k.no_absorb = true;
     else if (!std::strcmp(argv[i], "--no-pole-repair")) k.no_pole_repair = true;
     else if (!std::strcmp(argv[i], "--no-local")) k.no_local = true;
+    else if (!std::strcmp(argv[i], "--no-first-patch")) k.no_first_patch = true;
     else if (!std::strcmp(argv[i], "--no-coarse-to-fine")) k.no_c2f = true;
     else if (!std::strcmp(argv[i], "--no-escape")) k.no_escape = true;
     else if (!std::strcmp(argv[i], "--subdivision-only")) k.subdivision_only = true;
@@ -478,10 +513,11 @@ int main(int argc, char** argv) {
     if (mode == "robustness") return robustness(meshes, n < 0 ? 10 : n, tol, cap);
     if (mode == "compare") return compare(meshes, n < 0 ? 1 : n, tol, cap, k);
     if (mode == "series") return series(meshes, tol, cap, whitehead_up_to, k);
+    if (mode == "kernel") return kernel(meshes, tol);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   }
-  std::fprintf(stderr, "error: unknown mode %s (scaling, robustness, compare or series)\n", mode.c_str());
+  std::fprintf(stderr, "error: unknown mode %s (scaling, robustness, compare, series or kernel)\n", mode.c_str());
   return 2;
 }
