@@ -416,13 +416,13 @@ int series(const std::vector<std::string>& meshes, double tol, long long cap, in
   return 0;
 }
 
-int kernel(const std::vector<std::string>& meshes, double tol) {
+int kernel(const std::vector<std::string>& meshes, double tol, const FastKnobs& k) {
   std::printf("| mesh | vertices | ns per vertex | checksum |\n|---|---:|---:|---|\n");
   for (const auto& arg : meshes) {
     const auto m = load(arg);
     const auto configs = configurations(m, 1, 1);
     if (configs.empty()) continue;
-    const FoliateResult r = run(m, configs[0], DiffusionMethod::ThreeStep, tol, 0, DiffusionSolver::Fast);
+    const FoliateResult r = foliate(m.mesh, m.report, configs[0], solver_options(DiffusionSolver::Fast, tol, 0, k));
     const Connectivity& c = r.intrinsic ? r.working.conn : r.conn;
     const std::vector<double>& F = r.intrinsic ? r.working_values : r.diffusion.values;
     double best = std::numeric_limits<double>::infinity(), sum = 0.0;
@@ -513,7 +513,7 @@ int main(int argc, char** argv) {
     if (mode == "robustness") return robustness(meshes, n < 0 ? 10 : n, tol, cap);
     if (mode == "compare") return compare(meshes, n < 0 ? 1 : n, tol, cap, k);
     if (mode == "series") return series(meshes, tol, cap, whitehead_up_to, k);
-    if (mode == "kernel") return kernel(meshes, tol);
+    if (mode == "kernel") return kernel(meshes, tol, k);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
