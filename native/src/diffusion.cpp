@@ -15,46 +15,59 @@ namespace {
 // Indexed binary max-heap over vertices with updatable keys.
 class VertexHeap {
  public:
-  explicit VertexHeap(int n) : heap_(n), pos_(n), key_(n, 0.0) {
-    for (int i = 0; i < n; ++i) heap_[i] = pos_[i] = i;
+  explicit VertexHeap(int n) : heap_(n), pos_(n) {
+    for (int i = 0; i < n; ++i) heap_[i] = {0.0, i}, pos_[i] = i;
   }
-  int top() const { return heap_[0]; }
-  double top_key() const { return key_[heap_[0]]; }
-  double key(int v) const { return key_[v]; }
+  int top() const { return heap_[0].v; }
+  double top_key() const { return heap_[0].key; }
+  double key(int v) const { return heap_[pos_[v]].key; }
   void update(int v, double k) {
-    const double old = key_[v];
-    key_[v] = k;
-    if (k > old) up(pos_[v]);
-    else down(pos_[v]);
+    const int i = pos_[v];
+    const double old = heap_[i].key;
+    heap_[i].key = k;
+    if (k > old) up(i);
+    else down(i);
   }
 
  private:
-  void swap_at(int i, int j) {
-    std::swap(heap_[i], heap_[j]);
-    pos_[heap_[i]] = i;
-    pos_[heap_[j]] = j;
-  }
+  // Each entry holds its key: a sift reads the entries it compares, not the vertices' keys
+  // elsewhere in memory (every Whitehead move updates about eight keys).  The sifts move the
+  // entry along its path and write it once at the end: the same places as swapping at each step.
+  struct Entry {
+    double key;
+    int v;
+  };
   void up(int i) {
+    const Entry e = heap_[i];
     while (i > 0) {
       const int p = (i - 1) / 2;
-      if (key_[heap_[p]] >= key_[heap_[i]]) break;
-      swap_at(i, p);
+      if (heap_[p].key >= e.key) break;
+      heap_[i] = heap_[p];
+      pos_[heap_[i].v] = i;
       i = p;
     }
+    heap_[i] = e;
+    pos_[e.v] = i;
   }
   void down(int i) {
     const int n = static_cast<int>(heap_.size());
+    const Entry e = heap_[i];
     for (;;) {
-      int l = 2 * i + 1, r = l + 1, m = i;
-      if (l < n && key_[heap_[l]] > key_[heap_[m]]) m = l;
-      if (r < n && key_[heap_[r]] > key_[heap_[m]]) m = r;
+      const int l = 2 * i + 1, r = l + 1;
+      int m = i;
+      double km = e.key;
+      if (l < n && heap_[l].key > km) m = l, km = heap_[l].key;
+      if (r < n && heap_[r].key > km) m = r;
       if (m == i) break;
-      swap_at(i, m);
+      heap_[i] = heap_[m];
+      pos_[heap_[i].v] = i;
       i = m;
     }
+    heap_[i] = e;
+    pos_[e.v] = i;
   }
-  std::vector<int> heap_, pos_;
-  std::vector<double> key_;
+  std::vector<Entry> heap_;
+  std::vector<int> pos_;
 };
 
 using Clock = std::chrono::steady_clock;
