@@ -33,6 +33,8 @@ add_test(NAME cli_bad_inputs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:hqd_cli> ${HQD_SHARED_MESHES})
 add_test(NAME cli_demo
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo.sh $<TARGET_FILE:hqd_cli>)
+add_test(NAME cli_huge_pages
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/huge_pages.sh $<TARGET_FILE:hqd_cli>)
 
 # The Python module (pytest, with Debian's interpreter: the one the module is built for).
 if(TARGET hqd_python)

@@ -22,6 +22,9 @@
 // result (param: poles left by a diffusion that did not converge, poles inside faces, or any
 // pole with --poles error) or an internal error.  A failing foliate or param still writes its
 // --report, {"ok": false, ..., "error": {"kind", "message"}}; a successful one has "ok": true.
+// On Linux with glibc, where the kernel gives transparent huge pages only on request ("madvise"),
+// the command starts itself once more with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 (see
+// run_on_huge_pages); GLIBC_TUNABLES naming glibc.malloc.hugetlb (=0 to opt out) skips that.
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
@@ -40,6 +43,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -398,9 +403,44 @@ int cmd_param(int argc, char** argv) {
   return 0;
 }
 
+// Most of a run's first touches of new memory are page faults, one per 4 KiB page: about
+// 32,000 on a 30k-vertex mesh and 390,000 at 300k, a tenth of the time of `param`.  Where the
+// kernel backs large allocations with 2 MiB pages only when asked (THP mode "madvise"), glibc
+// asks for them with its glibc.malloc.hugetlb tunable, which it reads at start-up only: so the
+// command execs itself once with it set (the same arguments; GLIBC_TUNABLES then names it, so
+// there is no second restart; the restart costs about 9 ms, so only loops, foliate and param
+// make it).  Nothing is done where the mode is "always" or "never", outside glibc, under
+// valgrind (its tools would not follow), or where GLIBC_TUNABLES names the tunable already
+// (glibc.malloc.hugetlb=0 opts out).  If the exec fails, the command runs as it is.
+// (docs/benchmarks.md, "Huge pages for the command line")
+void run_on_huge_pages(int argc, char** argv) {
+#if defined(__linux__) && defined(__GLIBC__)
+  if (argc < 2) return;
+  const std::string cmd = argv[1];
+  if (cmd != "loops" && cmd != "foliate" && cmd != "param") return;
+  const char* current = std::getenv("GLIBC_TUNABLES");
+  if (current && std::strstr(current, "glibc.malloc.hugetlb")) return;
+  const char* preload = std::getenv("LD_PRELOAD");
+  if (preload && std::strstr(preload, "vgpreload")) return;
+  std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string mode;
+  if (!std::getline(thp, mode) || mode.find("[madvise]") == std::string::npos) return;
+  const bool had = current != nullptr;
+  const std::string before = had ? current : "";
+  const std::string value = before.empty() ? "glibc.malloc.hugetlb=1" : before + ":glibc.malloc.hugetlb=1";
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  if (had) setenv("GLIBC_TUNABLES", before.c_str(), 1);
+  else unsetenv("GLIBC_TUNABLES");
+#else
+  (void)argc, (void)argv;
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  run_on_huge_pages(argc, argv);
   if (argc < 2) {
     std::cerr << kUsage;
     return 2;
