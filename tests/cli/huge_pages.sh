@@ -2,8 +2,8 @@
 # The command's restart on huge pages (run_on_huge_pages in native/cli/main.cpp) changes nothing
 # but its memory's page size: the same UV file, report and exit status as a run told not to
 # restart (GLIBC_TUNABLES=glibc.malloc.hugetlb=0), also beside another tunable, and a bad input
-# still gets its one error line and status 2.  (Where the kernel's huge-page mode is not
-# "madvise" no run restarts, and the comparisons hold trivially.)
+# still gets its one error line and status 2, and the process keeps its name.  (Where the
+# kernel's huge-page mode is not "madvise" no run restarts, and the checks hold trivially.)
 # usage: huge_pages.sh HQD_BINARY
 set -u
 hqd=$1
@@ -49,6 +49,21 @@ PY
 }
 check "same report (opted out)" "same_report $tmp/default.json $tmp/opted_out.json"
 check "same report (other tunable)" "same_report $tmp/default.json $tmp/other.json"
+# The restarted process keeps the binary's name (ps, pkill): sampled while a run goes on.
+"$hqd" generate --genus 2 --resolution 40 --out "$tmp/g2_40.obj" >/dev/null
+env -u GLIBC_TUNABLES "$hqd" param "$tmp/g2_40.obj" --loops auto --out "$tmp/named.obj" --quiet >/dev/null 2>&1 &
+pid=$!
+names=""
+while kill -0 "$pid" 2>/dev/null; do
+  name=$(cat "/proc/$pid/comm" 2>/dev/null) && names="$names $name"
+  sleep 0.01
+done
+wait "$pid"
+check "named run status" "[ $? = 0 ]"
+want=$(basename "$hqd" | cut -c1-15)
+for name in $names; do
+  check "process name $name" "[ \"$name\" = \"$want\" ]"
+done
 # A bad input: one error line, status 2, as without the restart.
 env -u GLIBC_TUNABLES "$hqd" param "$tmp/missing.obj" --loops auto --out "$tmp/x.obj" >"$tmp/bad.out" 2>"$tmp/bad.err"
 rc=$?
