@@ -35,6 +35,7 @@ add_test(NAME cli_demo
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo.sh $<TARGET_FILE:hqd_cli>)
 add_test(NAME cli_huge_pages
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/huge_pages.sh $<TARGET_FILE:hqd_cli>)
+set_tests_properties(cli_huge_pages PROPERTIES TIMEOUT 120)  # a restart loop fails, not hangs
 
 # The Python module (pytest, with Debian's interpreter: the one the module is built for).
 if(TARGET hqd_python)

@@ -23,8 +23,8 @@
 // pole with --poles error) or an internal error.  A failing foliate or param still writes its
 // --report, {"ok": false, ..., "error": {"kind", "message"}}; a successful one has "ok": true.
 // On Linux with glibc, where the kernel gives transparent huge pages only on request ("madvise"),
-// the command starts itself once more with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 (see
-// run_on_huge_pages); GLIBC_TUNABLES naming glibc.malloc.hugetlb (=0 to opt out) skips that.
+// loops, foliate and param start themselves once more with GLIBC_TUNABLES=glibc.malloc.hugetlb=1
+// (see run_on_huge_pages); GLIBC_TUNABLES naming glibc.malloc.hugetlb (=0 to opt out) skips that.
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
@@ -406,37 +406,57 @@ int cmd_param(int argc, char** argv) {
 // Most of a run's first touches of new memory are page faults, one per 4 KiB page: about
 // 32,000 on a 30k-vertex mesh and 390,000 at 300k, a tenth of the time of `param`.  Where the
 // kernel backs large allocations with 2 MiB pages only when asked (THP mode "madvise"), glibc
-// asks for them with its glibc.malloc.hugetlb tunable, which it reads at start-up only: so the
-// command execs itself once with it set (the same arguments; GLIBC_TUNABLES then names it, so
-// there is no second restart; the restart costs about 9 ms, so only loops, foliate and param
-// make it).  Nothing is done where the mode is "always" or "never", outside glibc, under
-// valgrind (its tools would not follow), or where GLIBC_TUNABLES names the tunable already
-// (glibc.malloc.hugetlb=0 opts out).  If the exec fails, the command runs as it is.
+// (2.35 and later) asks for them with its glibc.malloc.hugetlb tunable, which it reads at
+// start-up only: so the command execs itself once with it set (the same arguments and binary;
+// HQD_HUGE_PAGES_RESTARTED marks the second start, so there is no other).  The restart costs
+// about 9 ms, so only loops, foliate and param make it.  Nothing is done where the mode is
+// "always" or "never", outside glibc, under valgrind (its tools would not follow), when the
+// binary was started through the dynamic loader, or where GLIBC_TUNABLES names the tunable
+// already: GLIBC_TUNABLES=glibc.malloc.hugetlb=0 opts out (for a debugger, say, which would
+// otherwise stop at the exec).  If the exec fails, the command runs as it is.
 // (docs/benchmarks.md, "Huge pages for the command line")
-void run_on_huge_pages(int argc, char** argv) {
 #if defined(__linux__) && defined(__GLIBC__)
-  if (argc < 2) return;
+#if __GLIBC_PREREQ(2, 35)
+#define HQD_RESTART_ON_HUGE_PAGES 1
+#endif
+#endif
+void run_on_huge_pages(int argc, char** argv) {
+#ifdef HQD_RESTART_ON_HUGE_PAGES
+  if (argc < 2 || std::getenv("HQD_HUGE_PAGES_RESTARTED")) return;
   const std::string cmd = argv[1];
   if (cmd != "loops" && cmd != "foliate" && cmd != "param") return;
   const char* current = std::getenv("GLIBC_TUNABLES");
   if (current && std::strstr(current, "glibc.malloc.hugetlb")) return;
   const char* preload = std::getenv("LD_PRELOAD");
   if (preload && std::strstr(preload, "vgpreload")) return;
-  std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
-  std::string mode;
-  if (!std::getline(thp, mode) || mode.find("[madvise]") == std::string::npos) return;
-  // The binary's own path, not /proc/self/exe: the process name (ps, pkill) comes from it.
+  {
+    std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");  // closed before the exec
+    std::string mode;
+    if (!std::getline(thp, mode) || mode.find("[madvise]") == std::string::npos) return;
+  }
+  // The binary itself, not /proc/self/exe (the process name, for ps and pkill, comes from the
+  // path exec'd): argv[0] where it names that file (a symlink keeps its name), else its target.
   char path[4096];
   const ssize_t n = readlink("/proc/self/exe", path, sizeof(path) - 1);
-  if (n <= 0) return;
+  if (n <= 0 || n >= static_cast<ssize_t>(sizeof(path)) - 1) return;
   path[n] = '\0';
+  const char* base = std::strrchr(path, '/');
+  base = base ? base + 1 : path;
+  if (std::strncmp(base, "ld-", 3) == 0 || std::strncmp(base, "ld.so", 5) == 0) return;  // via the loader
+  std::string target = path;
+  if (argv[0] && std::strchr(argv[0], '/')) {
+    char* resolved = realpath(argv[0], nullptr);
+    if (resolved && target == resolved) target = argv[0];
+    std::free(resolved);
+  }
   const bool had = current != nullptr;
   const std::string before = had ? current : "";
   const std::string value = before.empty() ? "glibc.malloc.hugetlb=1" : before + ":glibc.malloc.hugetlb=1";
-  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
-  execv(path, argv);
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0 || setenv("HQD_HUGE_PAGES_RESTARTED", "1", 1) != 0) return;
+  execv(target.c_str(), argv);
   if (had) setenv("GLIBC_TUNABLES", before.c_str(), 1);
   else unsetenv("GLIBC_TUNABLES");
+  unsetenv("HQD_HUGE_PAGES_RESTARTED");
 #else
   (void)argc, (void)argv;
 #endif

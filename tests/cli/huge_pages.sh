@@ -49,21 +49,34 @@ PY
 }
 check "same report (opted out)" "same_report $tmp/default.json $tmp/opted_out.json"
 check "same report (other tunable)" "same_report $tmp/default.json $tmp/other.json"
-# The restarted process keeps the binary's name (ps, pkill): sampled while a run goes on.
+# The restarted process keeps the binary's name (ps, pkill), sampled while a run goes on (the
+# samples before the shell's fork has exec'd hqd name bash or env, and are left out); where the
+# kernel's mode is "madvise" the run did restart (its environment has the tunable).
 "$hqd" generate --genus 2 --resolution 40 --out "$tmp/g2_40.obj" >/dev/null
 env -u GLIBC_TUNABLES "$hqd" param "$tmp/g2_40.obj" --loops auto --out "$tmp/named.obj" --quiet >/dev/null 2>&1 &
 pid=$!
+want=$(basename "$hqd" | cut -c1-15)
 names=""
+restarted=no
 while kill -0 "$pid" 2>/dev/null; do
-  name=$(cat "/proc/$pid/comm" 2>/dev/null) && names="$names $name"
+  name=$(cat "/proc/$pid/comm" 2>/dev/null) || break
+  case "$names$name" in
+    "$want"*) names="$names$name " ;;
+  esac
+  if [ -n "$names" ] && tr '\0' '\n' <"/proc/$pid/environ" 2>/dev/null | grep -q '^GLIBC_TUNABLES=.*glibc.malloc.hugetlb=1'; then
+    restarted=yes
+  fi
   sleep 0.01
 done
 wait "$pid"
 check "named run status" "[ $? = 0 ]"
-want=$(basename "$hqd" | cut -c1-15)
 for name in $names; do
   check "process name $name" "[ \"$name\" = \"$want\" ]"
 done
+if grep -q '\[madvise\]' /sys/kernel/mm/transparent_hugepage/enabled 2>/dev/null && ldd --version 2>&1 | head -1 | grep -qi 'glibc\|gnu libc'; then
+  check "sampled the restarted run" "[ -n \"$names\" ]"
+  check "the run restarted with the tunable" "[ $restarted = yes ]"
+fi
 # A bad input: one error line, status 2, as without the restart.
 env -u GLIBC_TUNABLES "$hqd" param "$tmp/missing.obj" --loops auto --out "$tmp/x.obj" >"$tmp/bad.out" 2>"$tmp/bad.err"
 rc=$?
