@@ -700,12 +700,13 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   std::vector<double> keys;  // the last round's step keys (whitehead_stages)
   int local_streak = 0;
   const bool finish_only = round >= opts.fast.max_rounds;  // no rounds left for this pass
-  // The first pass's first round may solve a patch too.  Where stage 1 ran, its last solve was
-  // over the whole mesh and only stage 2's moves (from a start: those around its poles) came
-  // after it, so the vertices still moving can be few (gen:2:70 with its handles: 348 of 29,771
-  // from its coarse start, 5,282 from F(0)) and a whole-mesh solve would mostly repeat stage 1's.
-  // The later rounds' rule decides: a patch under half the mesh is solved alone.
-  if (pass == 0 && opts.fast.local_rounds > 0 && opts.fast.first_round_patch)
+  // The first pass's first round may solve a patch too.  Where stage 1 ran with moves, its last
+  // solve covered the whole mesh or the vertices that could move, and only stage 2's moves (from
+  // a start: those around its poles) and the warm Whitehead moves above came after it, so the
+  // vertices still moving can be few (gen:2:70 with its handles: 348 of 29,771 from its coarse
+  // start, 5,282 from F(0)) and a whole-mesh solve would mostly repeat stage 1's.  The later
+  // rounds' rule decides: a patch under half the mesh is solved alone.
+  if (pass == 0 && opts.fast.local_rounds > 0 && opts.fast.first_round_patch && round < opts.fast.max_rounds && !capped)
     patch = moving_patch(c, alpha, F, tau, threshold, opts.fast.local_rings, nullptr);
   for (; round < opts.fast.max_rounds && !capped && !converged; ++round) {
     const bool local = local_streak < opts.fast.local_rounds && !patch.empty() &&

@@ -277,7 +277,7 @@ TEST(FastDiffusion, TheFirstRoundSolvesAPatchWhenFewVerticesMove) {
   const auto loops = automatic_loops(L.mesh, c, 4, {});
   FoliateOptions whole, first_whole;
   whole.diffusion.fast.local_rounds = 0;
-  first_whole.diffusion.fast.first_round_patch = false;  // the rule before
+  first_whole.diffusion.fast.first_round_patch = false;  // the first round over the whole mesh
   const auto a = foliate(L.mesh, L.report, loops, {});
   const auto b = foliate(L.mesh, L.report, loops, whole);
   const auto before = foliate(L.mesh, L.report, loops, first_whole);

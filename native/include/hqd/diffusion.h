@@ -62,7 +62,8 @@ struct FastDiffusionOptions {
   int local_rings = 8;            ///< rings of neighbours added around the moving vertices
   bool first_round_patch = true;  ///< the first round too solves a patch if few vertices still move
                                   ///< before it (after stage 1's last solve); false: it solves the
-                                  ///< whole mesh, as before (for comparison; docs/benchmarks.md)
+                                  ///< whole mesh (for comparison; the route, and so the zeros a
+                                  ///< loose tolerance ends with, can differ; docs/benchmarks.md)
   FastFactorization factorization = FastFactorization::Auto;
   bool fallback = true;           ///< redo with the Whitehead solver if Fast ends with a pole or
                                   ///< unconverged, on a mesh of at most fallback_max_vertices

@@ -45,8 +45,8 @@
 //      far the zeros walk (about a ring each), and most of the mesh is balanced already, so a
 //      patch of a few thousand vertices replaces a factorization of the whole mesh (a patch of
 //      half the mesh or more is solved whole).  The first round of the first pass follows the
-//      same rule (`fast.first_round_patch`): where stage 1 ran, its last solve covered the whole
-//      mesh, and often few vertices move after it.  The stopping rule is checked on the whole
+//      same rule (`fast.first_round_patch`): where stage 1 ran, often few vertices move after
+//      its last solve.  The stopping rule is checked on the whole
 //      mesh.
 //   4. poles left (at the tips of dead-end strips of the foliation graph, where no move removes
 //      them): each is collapsed into a zero by a regular disk (pole_repair.h), checked against
