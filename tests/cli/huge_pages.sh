@@ -73,7 +73,10 @@ check "named run status" "[ $? = 0 ]"
 for name in $names; do
   check "process name $name" "[ \"$name\" = \"$want\" ]"
 done
-if grep -q '\[madvise\]' /sys/kernel/mm/transparent_hugepage/enabled 2>/dev/null && ldd --version 2>&1 | head -1 | grep -qi 'glibc\|gnu libc'; then
+# The restart's conditions: the kernel's mode "madvise" and glibc 2.35 or later.
+glibc=$(getconf GNU_LIBC_VERSION 2>/dev/null | awk '{print $2}')
+if grep -q '\[madvise\]' /sys/kernel/mm/transparent_hugepage/enabled 2>/dev/null && [ -n "$glibc" ] &&
+  [ "$(printf '%s\n2.35\n' "$glibc" | sort -V | head -1)" = 2.35 ]; then
   check "sampled the restarted run" "[ -n \"$names\" ]"
   check "the run restarted with the tunable" "[ $restarted = yes ]"
 fi
