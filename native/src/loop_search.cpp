@@ -6,12 +6,16 @@
 #include "parallel.h"
 
 #include <algorithm>
+#include <condition_variable>
+#include <functional>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <queue>
 #include <random>
 #include <set>
+#include <thread>
 
 namespace hqd {
 namespace {
@@ -53,13 +57,15 @@ ShortestPaths dijkstra(const Connectivity& c, const std::vector<double>& len, in
 }
 
 // Farthest-point sampling from `first` within `passable` (all if empty).  The sampling computes
-// every root's shortest-path tree; with `trees`, they are kept there (one per root, in order).
+// every root's shortest-path tree; with `on_tree`, each is handed over as soon as it is there
+// (with its index in the roots' order).
 std::vector<int> spread_roots(const Connectivity& c, const std::vector<double>& len, int first, int count,
-                              const std::vector<char>& passable = {}, std::vector<ShortestPaths>* trees = nullptr) {
+                              const std::vector<char>& passable = {},
+                              const std::function<void(int, ShortestPaths&&)>& on_tree = {}) {
   std::vector<int> roots{first};
   ShortestPaths sp = dijkstra(c, len, first, passable);
   std::vector<double> nearest = sp.dist;
-  if (trees) trees->push_back(std::move(sp));
+  if (on_tree) on_tree(0, std::move(sp));
   for (int v = 0; v < c.n_vertices; ++v)  // outside: never picked; not reached: picked first
     if (!passable.empty() && !passable[v]) nearest[v] = -1.0;
   while (static_cast<int>(roots.size()) < count) {
@@ -68,14 +74,15 @@ std::vector<int> spread_roots(const Connectivity& c, const std::vector<double>& 
     roots.push_back(far);
     ShortestPaths t = dijkstra(c, len, far, passable);
     for (int v = 0; v < c.n_vertices; ++v) nearest[v] = std::min(nearest[v], t.dist[v]);
-    if (trees) trees->push_back(std::move(t));
+    if (on_tree) on_tree(static_cast<int>(roots.size()) - 1, std::move(t));
   }
   return roots;
 }
 
-// Trees the sampling keeps for the generators (16 B per vertex each: 77 MB at 300k vertices);
-// with more roots (handle_loops retries with 32 and 64) each worker computes its roots' trees
-// again, one at a time, as the sampling did.
+// Up to this many roots, the sampling's trees are kept for the generators until a worker has
+// taken them (16 B per vertex each: 77 MB at 300k vertices if every tree waits); with more
+// roots (handle_loops retries with 32 and 64) each worker computes its roots' trees again, one
+// at a time, as the sampling did.
 constexpr int kKeptTrees = 16;
 
 // Greedy homotopy generators from one root, given its shortest-path tree within the vertices
@@ -88,18 +95,23 @@ std::vector<std::vector<int>> generator_loops(const Connectivity& c, const std::
   std::vector<char> in_tree(c.n_edges, 0);
   for (int v = 0; v < c.n_vertices; ++v)
     if (sp.parent_edge[v] >= 0) in_tree[sp.parent_edge[v]] = 1;
-  std::vector<int> rest;
-  for (int e = 0; e < c.n_edges; ++e)
-    if (!in_tree[e] && sp.dist[c.edge_vertices[e][0]] < inf && sp.dist[c.edge_vertices[e][1]] < inf) rest.push_back(e);
-  auto loop_length = [&](int e) { return sp.dist[c.edge_vertices[e][0]] + sp.dist[c.edge_vertices[e][1]] + len[e]; };
-  std::stable_sort(rest.begin(), rest.end(), [&](int a, int b) { return loop_length(a) > loop_length(b); });
+  // The other edges by the length of their loop, longest first, ties by index (the dual's
+  // maximum spanning tree below takes them in this order).
+  std::vector<std::pair<double, int>> rest;
+  for (int e = 0; e < c.n_edges; ++e) {
+    const double d0 = sp.dist[c.edge_vertices[e][0]], d1 = sp.dist[c.edge_vertices[e][1]];
+    if (!in_tree[e] && d0 < inf && d1 < inf) rest.push_back({d0 + d1 + len[e], e});
+  }
+  std::sort(rest.begin(), rest.end(), [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
+    return a.first > b.first || (a.first == b.first && a.second < b.second);
+  });
   detail::DisjointSets dual(c.n_faces + 1);  // face n_faces: everything outside the region
   if (!passable.empty())
     for (int f = 0; f < c.n_faces; ++f)
       for (int v : c.face_vertices[f])
         if (sp.dist[v] == inf) dual.unite(f, c.n_faces);
   std::vector<int> generators;
-  for (int e : rest)
+  for (const auto& [length, e] : rest)
     if (!dual.unite(c.edge_faces[e][0], c.edge_faces[e][1])) generators.push_back(e);
   std::reverse(generators.begin(), generators.end());  // shortest first
   for (int e : generators) {
@@ -124,19 +136,79 @@ std::vector<double> edge_lengths(const TriMesh& mesh, const Connectivity& c) {
   return len;
 }
 
-// The generators of every root's tree, root after root in the sampling's order.  The roots'
-// trees are independent, so they are taken on worker threads; each writes its own list, and
-// the lists are joined in order (the same loops for any number of threads).
+// The generators of every root's tree, root after root in the sampling's order.  The sampling
+// is sequential (each root is the farthest from those before), and each tree's generators are
+// taken on a worker thread as soon as the tree is there, while the sampling goes on.  Each tree
+// writes its own list, and the lists are joined in order (the same loops for any number of
+// threads).
 std::vector<std::vector<int>> rooted_generators(const Connectivity& c, const std::vector<double>& len, int first,
                                                 int count, const std::vector<char>& passable = {}) {
-  std::vector<ShortestPaths> trees;
-  const std::vector<int> roots = spread_roots(c, len, first, count, passable, count <= kKeptTrees ? &trees : nullptr);
-  std::vector<std::vector<std::vector<int>>> per_root(roots.size());
-  detail::parallel_for(static_cast<int>(roots.size()), 1, [&](int b, int e) {
-    for (int i = b; i < e; ++i)
-      per_root[i] = trees.empty() ? generator_loops(c, len, dijkstra(c, len, roots[i], passable), passable)
-                                  : generator_loops(c, len, trees[i], passable);
-  });
+  std::vector<std::vector<std::vector<int>>> per_root;
+  if (count > kKeptTrees) {
+    const std::vector<int> roots = spread_roots(c, len, first, count, passable);
+    per_root.resize(roots.size());
+    detail::parallel_for(static_cast<int>(roots.size()), 1, [&](int b, int e) {
+      for (int i = b; i < e; ++i) per_root[i] = generator_loops(c, len, dijkstra(c, len, roots[i], passable), passable);
+    });
+  } else {
+    per_root.resize(count);
+    std::vector<ShortestPaths> trees(count);
+    std::mutex m;
+    std::condition_variable cv;
+    int produced = 0, next = 0;
+    bool done = false;
+    std::vector<std::exception_ptr> errors(count);
+    auto consume = [&] {
+      for (;;) {
+        std::unique_lock<std::mutex> lock(m);
+        cv.wait(lock, [&] { return next < produced || done; });
+        if (next == produced) return;  // done, and nothing left
+        const int i = next++;
+        lock.unlock();
+        try {
+          per_root[i] = generator_loops(c, len, trees[i], passable);
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+        trees[i] = ShortestPaths{};
+      }
+    };
+    std::vector<std::thread> workers;
+    for (int t = 1; t < detail::worker_threads() && t < count; ++t) {
+      try {
+        workers.emplace_back(consume);
+      } catch (const std::system_error&) {
+        break;  // no more threads: the rest runs here
+      }
+    }
+    auto finish = [&] {
+      {
+        std::lock_guard<std::mutex> lock(m);
+        done = true;
+      }
+      cv.notify_all();
+      consume();
+      for (auto& w : workers) w.join();
+    };
+    std::vector<int> roots;
+    try {
+      roots = spread_roots(c, len, first, count, passable, [&](int i, ShortestPaths&& tree) {
+        trees[i] = std::move(tree);
+        {
+          std::lock_guard<std::mutex> lock(m);
+          produced = i + 1;
+        }
+        cv.notify_one();
+      });
+    } catch (...) {
+      finish();
+      throw;
+    }
+    finish();
+    for (const auto& error : errors)
+      if (error) std::rethrow_exception(error);
+    per_root.resize(roots.size());
+  }
   std::vector<std::vector<int>> out;
   for (auto& loops : per_root)
     out.insert(out.end(), std::make_move_iterator(loops.begin()), std::make_move_iterator(loops.end()));
