@@ -1,3 +1,10 @@
 add_executable(bench_diffusion bench_diffusion.cpp)
 target_link_libraries(bench_diffusion PRIVATE hqd)
 target_compile_options(bench_diffusion PRIVATE -Wall -Wextra)
+# The factor mode times the library's private threaded factorization (native/src).
+target_include_directories(bench_diffusion PRIVATE ${CMAKE_SOURCE_DIR}/native/src)
+if(HQD_METIS_LIBRARY AND HQD_METIS_INCLUDE)
+  target_include_directories(bench_diffusion PRIVATE ${HQD_METIS_INCLUDE})
+  target_link_libraries(bench_diffusion PRIVATE ${HQD_METIS_LIBRARY})
+  target_compile_definitions(bench_diffusion PRIVATE HQD_HAVE_METIS)
+endif()

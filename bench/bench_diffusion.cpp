@@ -6,6 +6,7 @@
 //                           [--sweep MOVES] [--only whitehead|fast] [--cholmod] MESH...
 //   bench_diffusion series [--tol T] [--whitehead-up-to NV] [--uv] MESH_OR_GENERATOR...
 //   bench_diffusion kernel [--tol T] MESH_OR_GENERATOR...
+//   bench_diffusion factor [--threads N] MESH_OR_GENERATOR...
 //   (compare and series also take --fixed-zero-spokes: the first Fast rule, --no-absorb: Fast
 //   without absorbing stuck poles, --no-pole-repair: Fast without pole_repair.h, and --no-local:
 //   every Fast round solving the whole mesh, --local-rounds N: N patch rounds between two
@@ -36,12 +37,22 @@
 // `kernel` times the single-vertex kernels of every Whitehead move, optimal_move and
 // vertex_index (foliation.h), over every vertex of each mesh's Fast foliation: 100 passes, best
 // of 3, in nanoseconds per vertex (a checksum of their outputs beside it, to compare builds).
+// `factor` times the numeric LDLT factorization of each mesh's cotan Laplacian (weights clamped
+// to 1e-6 of the mean, the solves' relative diagonal shift of 1e-12) in the nested-dissection
+// order the solves use, on 1 to N threads (default: the machine's, at most 8;
+// native/src/parallel_ldlt.h): best of 3 after one unmeasured factorization, and whether every
+// thread count gives the 1-thread factor bit for bit.
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
 #include "hqd/natural_coords.h"
 #include "hqd/pipeline.h"
 #include "hqd/subdivision.h"
+
+#include "parallel_ldlt.h"
+#ifdef HQD_HAVE_METIS
+#include "metis_ordering.h"
+#endif
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -442,18 +453,83 @@ int kernel(const std::vector<std::string>& meshes, double tol, const FastKnobs& 
   return 0;
 }
 
+int factor(const std::vector<std::string>& meshes, int max_threads) {
+#ifndef HQD_HAVE_METIS
+  (void)meshes, (void)max_threads;
+  std::fprintf(stderr, "error: factor needs the METIS ordering (libmetis-dev)\n");
+  return 2;
+#else
+  using SpMat = Eigen::SparseMatrix<double>;
+  using Ldlt = detail::ParallelLdlt<detail::SerialMetisOrdering>;
+  if (max_threads < 1) max_threads = detail::worker_threads();
+  std::printf("| mesh | vertices | entries in L |");
+  for (int t = 1; t <= max_threads; ++t) std::printf(" %d thread%s ms |", t, t > 1 ? "s" : "");
+  std::printf(" speedup | same factor |\n|---|---:|---:|");
+  for (int t = 1; t <= max_threads; ++t) std::printf("---:|");
+  std::printf("---:|---|\n");
+  for (const auto& arg : meshes) {
+    const auto m = load(arg);
+    const Connectivity c = build_connectivity(m.mesh);
+    std::vector<double> w = cotan_weights(m.mesh, c);
+    double mean = 0.0;
+    for (double x : w) mean += std::abs(x);
+    mean /= std::max<size_t>(1, w.size());
+    std::vector<Eigen::Triplet<double>> t;
+    std::vector<double> diag(c.n_vertices, 0.0);
+    for (int e = 0; e < c.n_edges; ++e) {
+      const int i = c.edge_vertices[e][0], j = c.edge_vertices[e][1];
+      const double a = std::max(w[e], 1e-6 * mean);
+      t.emplace_back(std::max(i, j), std::min(i, j), -a);
+      diag[i] += a, diag[j] += a;
+    }
+    for (int v = 0; v < c.n_vertices; ++v) t.emplace_back(v, v, diag[v] * (1.0 + 1e-12));
+    SpMat A(c.n_vertices, c.n_vertices);
+    A.setFromTriplets(t.begin(), t.end());
+    Ldlt ref;
+    ref.analyzePattern(A);
+    std::vector<double> best(max_threads + 1, std::numeric_limits<double>::infinity());
+    bool same = true;
+    std::vector<double> L1, D1;
+    for (int th = 1; th <= max_threads; ++th) {
+      Ldlt p;
+      p.set_threads(th);
+      p.analyzePattern(A);
+      p.factorize(A);  // first touch of the factor's memory, not measured
+      for (int rep = 0; rep < 3; ++rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        p.factorize(A);
+        best[th] = std::min(best[th], std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+      if (p.info() != Eigen::Success) throw SolverError("factor: the factorization failed on " + arg);
+      const auto& L = p.matrixL().nestedExpression();
+      std::vector<double> Lv(L.valuePtr(), L.valuePtr() + L.nonZeros());
+      const Eigen::VectorXd D = p.vectorD();  // a copy
+      std::vector<double> Dv(D.data(), D.data() + D.size());
+      if (th == 1) L1 = std::move(Lv), D1 = std::move(Dv);
+      else same = same && Lv.size() == L1.size() && std::memcmp(Lv.data(), L1.data(), sizeof(double) * Lv.size()) == 0 &&
+                  std::memcmp(Dv.data(), D1.data(), sizeof(double) * Dv.size()) == 0;
+    }
+    std::printf("| %s | %d | %zu |", label(arg).c_str(), c.n_vertices, L1.size());
+    for (int th = 1; th <= max_threads; ++th) std::printf(" %.1f |", best[th] * 1e3);
+    std::printf(" %.2f | %s |\n", best[1] / *std::min_element(best.begin() + 1, best.end()), same ? "yes" : "no");
+    std::fflush(stdout);
+  }
+  return 0;
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series|kernel [--configs N] [--tol T] [--stage1-tol T] [--cap MOVES] "
-                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--local-rounds N] [--no-first-patch] [--no-coarse-to-fine] [--subdivision-only] [--no-escape] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] MESH...\n");
+    std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series|kernel|factor [--configs N] [--tol T] [--stage1-tol T] [--cap MOVES] "
+                         "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--local-rounds N] [--no-first-patch] [--no-coarse-to-fine] [--subdivision-only] [--no-escape] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] [--threads N] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
   double tol = 1e-5;
   long long cap = 0;
-  int n = -1, whitehead_up_to = 0;
+  int n = -1, whitehead_up_to = 0, max_threads = 0;
   FastKnobs k;
   std::vector<std::string> meshes;
   for (int i = 2; i < argc; ++i) {
@@ -470,6 +546,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--warm") && i + 1 < argc) k.warm = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--repair") && i + 1 < argc) k.repair = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--whitehead-up-to") && i + 1 < argc) whitehead_up_to = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) max_threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) k.only = argv[++i];
     else if (!std::strcmp(argv[i], "--sweep") && i + 1 < argc) k.sweep = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--cholmod")) k.factorization = FastFactorization::Cholmod;
@@ -497,7 +574,7 @@ int main(int argc, char** argv) {
     else if (!std::strncmp(argv[i], "--", 2)) {
       // Never a mesh name: an option given last without its value, or an unknown one.
       static const char* const kValued[] = {"--tol", "--stage1-tol", "--cap", "--configs", "--warm", "--repair", "--whitehead-up-to",
-                                            "--only", "--sweep", "--loops", "--triangulation", "--local-rounds"};
+                                            "--only", "--sweep", "--loops", "--triangulation", "--local-rounds", "--threads"};
       for (const char* v : kValued)
         if (!std::strcmp(argv[i], v)) {
           std::fprintf(stderr, "error: option %s needs a value\n", argv[i]);
@@ -514,10 +591,11 @@ int main(int argc, char** argv) {
     if (mode == "compare") return compare(meshes, n < 0 ? 1 : n, tol, cap, k);
     if (mode == "series") return series(meshes, tol, cap, whitehead_up_to, k);
     if (mode == "kernel") return kernel(meshes, tol, k);
+    if (mode == "factor") return factor(meshes, max_threads);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   }
-  std::fprintf(stderr, "error: unknown mode %s (scaling, robustness, compare, series or kernel)\n", mode.c_str());
+  std::fprintf(stderr, "error: unknown mode %s (scaling, robustness, compare, series, kernel or factor)\n", mode.c_str());
   return 2;
 }

@@ -8,6 +8,7 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include "metis_ordering.h"
+#include "parallel_ldlt.h"
 #ifdef HQD_HAVE_CHOLMOD
 #include <Eigen/CholmodSupport>
 #endif
@@ -54,9 +55,10 @@ using WholeOrdering = Eigen::AMDOrdering<int>;
 #endif
 using Permutation = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
 
-// SimplicialLDLT that can also take its ordering from outside (the same one it would compute:
-// WholeOrdering on the same pattern), so that the ordering can be made on another thread.
-class WholeLdlt : public Eigen::SimplicialLDLT<SpMat, Eigen::Lower, WholeOrdering> {
+// SimplicialLDLT (factorized on threads, parallel_ldlt.h) that can also take its ordering from
+// outside (the same one it would compute: WholeOrdering on the same pattern), so that the
+// ordering can be made on another thread.
+class WholeLdlt : public detail::ParallelLdlt<WholeOrdering> {
  public:
   // P.indices()[v]: v's position.  As analyzePattern(a) with that ordering.
   void analyze_preordered(const SpMat& a, const Permutation& P) {
@@ -467,7 +469,7 @@ class Stepper {
   using Ldlt = WholeLdlt;
 #ifdef HQD_HAVE_METIS
   // Patches come numbered in the whole mesh's nested-dissection order: no ordering of their own.
-  using PatchLdlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>>;
+  using PatchLdlt = detail::ParallelLdlt<Eigen::NaturalOrdering<int>>;
 #else
   using PatchLdlt = Ldlt;
 #endif

@@ -8,6 +8,7 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include "metis_ordering.h"
+#include "parallel_ldlt.h"
 
 #include <algorithm>
 #include <cmath>
@@ -27,9 +28,9 @@ namespace {
 #ifdef HQD_HAVE_METIS
 // The v solve's system is a Laplacian of the cut mesh: nested dissection orders it with less
 // fill than AMD (as for the diffusion's solves, fast_diffusion.cpp).
-using CutLaplacianLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, detail::SerialMetisOrdering>;
+using CutLaplacianLdlt = detail::ParallelLdlt<detail::SerialMetisOrdering>;
 #else
-using CutLaplacianLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>;
+using CutLaplacianLdlt = detail::ParallelLdlt<Eigen::AMDOrdering<int>>;
 #endif
 }  // namespace
 namespace {
@@ -957,7 +958,7 @@ Eigen::VectorXd solve_v_system(const VSystem& sys, const Working& w, const Disk&
   std::vector<Eigen::Triplet<double>>().swap(lt);
   Eigen::VectorXd y;
   if (ordered) {
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(A);
+    detail::ParallelLdlt<Eigen::NaturalOrdering<int>> ldlt(A);
     if (ldlt.info() != Eigen::Success) throw SolverError("v solve: factorisation failed");
     const Eigen::VectorXd yp = ldlt.solve(rhs);
     if (ldlt.info() != Eigen::Success || !yp.allFinite()) throw SolverError("v solve: the solution is not finite");

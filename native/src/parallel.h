@@ -1,7 +1,9 @@
-// Private to the library: a deterministic parallel loop.
+// Private to the library: a deterministic parallel loop, and the threads the library runs in
+// the background.
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <exception>
 #include <system_error>
@@ -19,6 +21,41 @@ inline int worker_threads() {
   }
   const unsigned hw = std::thread::hardware_concurrency();
   return static_cast<int>(std::min(8u, std::max(1u, hw)));
+}
+
+/// Library threads now running work in the background (the pipeline's speculative coarse start,
+/// the elimination order computed beside the diffusion).  A BackgroundThread marks the thread it
+/// lives on as one of them while it exists.
+inline std::atomic<int>& background_threads() {
+  static std::atomic<int> n{0};
+  return n;
+}
+inline bool& on_background_thread() {
+  thread_local bool flag = false;
+  return flag;
+}
+struct BackgroundThread {
+  BackgroundThread() : was_(on_background_thread()) {
+    if (!was_) ++background_threads(), on_background_thread() = true;
+  }
+  ~BackgroundThread() {
+    if (!was_) --background_threads(), on_background_thread() = false;
+  }
+  BackgroundThread(const BackgroundThread&) = delete;
+  BackgroundThread& operator=(const BackgroundThread&) = delete;
+
+ private:
+  bool was_;
+};
+
+/// Threads for a parallel section that would compete with the background work: one on a
+/// background thread, else worker_threads() less the background threads (at least one).  So on
+/// two cores a factorization beside the speculative coarse start stays on one thread: on two
+/// threads there, gen:2:224's fine factorization took 1.47-1.71 s against 1.47-1.87 s on one,
+/// for twice the processor time.
+inline int foreground_threads() {
+  if (on_background_thread()) return 1;
+  return std::max(1, worker_threads() - background_threads().load());
 }
 
 /// Runs f(begin, end) over [0, n) in contiguous chunks of at least `min_chunk` indices, on up to

@@ -479,6 +479,7 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     };
     try {
       pending.result = std::async(std::launch::async, [compute_start, o, k, state, before = std::move(before)] {
+        detail::BackgroundThread mark;
         if (before) before();
         if (state->stop.load()) throw Cancelled("coarse start not needed");
         return compute_start(o, k);
@@ -507,7 +508,10 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
     };
     if (!prefetch_start(1, ordering)) {
       try {
-        order = std::async(std::launch::async, [work] { return fast_elimination_order(*work); });
+        order = std::async(std::launch::async, [work] {
+          detail::BackgroundThread mark;
+          return fast_elimination_order(*work);
+        });
       } catch (const std::system_error&) {  // no thread: the solver orders the mesh itself (the same order)
         order = {};
       }
