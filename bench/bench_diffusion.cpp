@@ -485,8 +485,6 @@ int factor(const std::vector<std::string>& meshes, int max_threads) {
     for (int v = 0; v < c.n_vertices; ++v) t.emplace_back(v, v, diag[v] * (1.0 + 1e-12));
     SpMat A(c.n_vertices, c.n_vertices);
     A.setFromTriplets(t.begin(), t.end());
-    Ldlt ref;
-    ref.analyzePattern(A);
     std::vector<double> best(max_threads + 1, std::numeric_limits<double>::infinity());
     bool same = true;
     std::vector<double> L1, D1;

@@ -20,13 +20,17 @@ add_executable(test_parallel cpp/test_parallel.cpp)
 target_include_directories(test_parallel PRIVATE ${CMAKE_SOURCE_DIR}/native/src)
 target_link_libraries(test_parallel PRIVATE Threads::Threads GTest::gtest_main)
 gtest_discover_tests(test_parallel DISCOVERY_TIMEOUT 60)
-# The threaded LDLT factorization against Eigen's, through its private header.
+# The threaded LDLT factorization against Eigen's, through its private header (the nested-
+# dissection case only where METIS is there, as in the library).
+add_executable(test_parallel_ldlt cpp/test_parallel_ldlt.cpp)
+target_include_directories(test_parallel_ldlt PRIVATE ${CMAKE_SOURCE_DIR}/native/src)
+target_link_libraries(test_parallel_ldlt PRIVATE hqd_test_support GTest::gtest_main)
 if(HQD_METIS_LIBRARY AND HQD_METIS_INCLUDE)
-  add_executable(test_parallel_ldlt cpp/test_parallel_ldlt.cpp)
-  target_include_directories(test_parallel_ldlt PRIVATE ${CMAKE_SOURCE_DIR}/native/src ${HQD_METIS_INCLUDE})
-  target_link_libraries(test_parallel_ldlt PRIVATE hqd_test_support ${HQD_METIS_LIBRARY} GTest::gtest_main)
-  gtest_discover_tests(test_parallel_ldlt DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  target_include_directories(test_parallel_ldlt PRIVATE ${HQD_METIS_INCLUDE})
+  target_link_libraries(test_parallel_ldlt PRIVATE ${HQD_METIS_LIBRARY})
+  target_compile_definitions(test_parallel_ldlt PRIVATE HQD_HAVE_METIS)
 endif()
+gtest_discover_tests(test_parallel_ldlt DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The C ABI (libhqd_c.so, built with the Python module), called from C++ as C would.
 if(TARGET hqd_c)

@@ -60,6 +60,8 @@ using Permutation = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int
 // ordering can be made on another thread.
 class WholeLdlt : public detail::ParallelLdlt<WholeOrdering> {
  public:
+  using detail::ParallelLdlt<WholeOrdering>::ParallelLdlt;  // without METIS, patches use it too
+  WholeLdlt() = default;
   // P.indices()[v]: v's position.  As analyzePattern(a) with that ordering.
   void analyze_preordered(const SpMat& a, const Permutation& P) {
     m_P = P;

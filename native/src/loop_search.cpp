@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <exception>
 #include <functional>
 #include <limits>
 #include <map>
@@ -143,6 +144,7 @@ std::vector<double> edge_lengths(const TriMesh& mesh, const Connectivity& c) {
 // threads).
 std::vector<std::vector<int>> rooted_generators(const Connectivity& c, const std::vector<double>& len, int first,
                                                 int count, const std::vector<char>& passable = {}) {
+  count = std::max(count, 1);  // the sampling always takes `first`
   std::vector<std::vector<std::vector<int>>> per_root;
   if (count > kKeptTrees) {
     const std::vector<int> roots = spread_roots(c, len, first, count, passable);
@@ -173,12 +175,14 @@ std::vector<std::vector<int>> rooted_generators(const Connectivity& c, const std
         trees[i] = ShortestPaths{};
       }
     };
+    const int n_workers = std::min(detail::worker_threads(), count) - 1;
     std::vector<std::thread> workers;
-    for (int t = 1; t < detail::worker_threads() && t < count; ++t) {
+    workers.reserve(std::max(0, n_workers));
+    for (int t = 0; t < n_workers; ++t) {
       try {
         workers.emplace_back(consume);
-      } catch (const std::system_error&) {
-        break;  // no more threads: the rest runs here
+      } catch (...) {  // std::system_error, or std::bad_alloc for the thread's state
+        break;         // no more threads: the rest runs here
       }
     }
     auto finish = [&] {

@@ -26,7 +26,6 @@
 
 #include <Eigen/SparseCholesky>
 
-#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstdlib>
@@ -35,8 +34,8 @@
 #include <new>
 #include <mutex>
 #include <queue>
-#include <system_error>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace hqd::detail {
@@ -54,7 +53,8 @@ class ParallelLdlt : public Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, E
 
   /// Threads for the numeric factorization; 0 (the default): foreground_threads().
   void set_threads(int n) { threads_ = n; }
-  /// Threads the last factorization ran on (1: Eigen's own loop).
+  /// Threads the last factorization started (1: Eigen's own loop; on an elimination tree that is
+  /// a chain, all but one wait).
   int threads_used() const { return threads_used_; }
 
   /// As Eigen's: order, analyze, factorize.
@@ -150,6 +150,9 @@ class ParallelLdlt : public Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, E
 
   void factorize_preordered_parallel(const CholMatrixType& ap) {
     eigen_assert(this->m_analysisIsOk && "You must first call analyzePattern()");
+    eigen_assert(ap.rows() == ap.cols());
+    eigen_assert(this->m_parent.size() == ap.rows());
+    eigen_assert(this->m_nonZerosPerCol.size() == ap.rows());
     const Index n = ap.rows();
     const StorageIndex* Lp = this->m_matrix.outerIndexPtr();
     const StorageIndex* parent = this->m_parent.data();
@@ -274,11 +277,12 @@ class ParallelLdlt : public Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, E
       }
     };
     std::vector<std::thread> pool;
+    pool.reserve(threads - 1);
     for (int t = 1; t < threads; ++t) {
       try {
         pool.emplace_back(work, std::ref(spaces[t]));
-      } catch (const std::system_error&) {
-        break;  // no more threads: the rest runs here
+      } catch (...) {  // std::system_error, or std::bad_alloc for the thread's state
+        break;         // no more threads: the rest runs here
       }
     }
     threads_used_ = 1 + static_cast<int>(pool.size());

@@ -1,7 +1,8 @@
 // The threaded LDLT factorization (native/src/parallel_ldlt.h): on mesh Laplacians in nested-
-// dissection, minimum-degree and natural order, for 1 to 8 threads, L and D are Eigen's
-// SimplicialLDLT's byte for byte, also when the same pattern is factorized again with other
-// values; a zero pivot anywhere gives Eigen's NumericalIssue.
+// dissection (where METIS is there), minimum-degree and natural order, for 1 to 8 threads, L and
+// D are Eigen's SimplicialLDLT's byte for byte, also when the same pattern is factorized again
+// with other values; a zero pivot (at the first, a middle or the last vertex) gives Eigen's
+// NumericalIssue, and the same pattern factorizes again after it.
 #include "support.h"
 
 #include "parallel_ldlt.h"
@@ -10,7 +11,9 @@
 
 #include <gtest/gtest.h>
 
+#ifdef HQD_HAVE_METIS
 #include <Eigen/MetisSupport>
+#endif
 
 #include <cstring>
 #include <random>
@@ -92,10 +95,15 @@ void check_ordering(const SpMat& A, const SpMat& B) {
 
 }  // namespace
 
+#ifdef HQD_HAVE_METIS
+using NestedDissection = Eigen::MetisOrdering<int>;
 TEST(ParallelLdlt, TheSameFactorAsEigenInNestedDissectionOrder) {
   const SpMat A = laplacian(2, 40), B = laplacian(2, 40, 1.0);  // 10k vertices
   check_ordering<Eigen::MetisOrdering<int>>(A, B);
 }
+#else
+using NestedDissection = Eigen::AMDOrdering<int>;  // the library's ordering without METIS
+#endif
 
 TEST(ParallelLdlt, TheSameFactorAsEigenInMinimumDegreeOrder) {
   const SpMat A = laplacian(3, 30), B = laplacian(3, 30, 1.0);
@@ -105,7 +113,7 @@ TEST(ParallelLdlt, TheSameFactorAsEigenInMinimumDegreeOrder) {
 TEST(ParallelLdlt, TheSameFactorAsEigenFromTheConstructor) {
   // Natural order on a matrix permuted beforehand (how the v solve and the patches use it).
   const SpMat A = laplacian(4, 25);
-  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::MetisOrdering<int>> nd(A);
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, NestedDissection> nd(A);
   SpMat P;
   P = A.selfadjointView<Eigen::Lower>().twistedBy(nd.permutationP());
   const SpMat lower = P.triangularView<Eigen::Lower>();
@@ -127,10 +135,10 @@ TEST(ParallelLdlt, AZeroPivotIsANumericalIssue) {
     for (int j = 0; j < Z.outerSize(); ++j)
       for (SpMat::InnerIterator it(Z, j); it; ++it)
         if (it.row() == k || it.col() == k) it.valueRef() = 0.0;
-    Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::MetisOrdering<int>> ref(Z);
+    Eigen::SimplicialLDLT<SpMat, Eigen::Lower, NestedDissection> ref(Z);
     ASSERT_EQ(ref.info(), Eigen::NumericalIssue) << "vertex " << k;
     for (int threads : {2, 4}) {
-      detail::ParallelLdlt<Eigen::MetisOrdering<int>> p;
+      detail::ParallelLdlt<NestedDissection> p;
       p.set_threads(threads);
       p.compute(Z);
       EXPECT_EQ(p.threads_used(), threads);
