@@ -7,6 +7,7 @@
 //   bench_diffusion series [--tol T] [--whitehead-up-to NV] [--uv] MESH_OR_GENERATOR...
 //   bench_diffusion kernel [--tol T] MESH_OR_GENERATOR...
 //   bench_diffusion factor [--threads N] MESH_OR_GENERATOR...
+//   bench_diffusion polish [--tol T] [--start-tol T] [--polish-tol T] [--cap MOVES] MESH_OR_GENERATOR...
 //   (compare and series also take --fixed-zero-spokes: the first Fast rule, --no-absorb: Fast
 //   without absorbing stuck poles, --no-pole-repair: Fast without pole_repair.h, and --no-local:
 //   every Fast round solving the whole mesh, --local-rounds N: N patch rounds between two
@@ -42,6 +43,15 @@
 // order the solves use, on 1 to N threads (default: the machine's, at most 8;
 // native/src/parallel_ldlt.h): best of 3 after one unmeasured factorization, and whether every
 // thread count gives the 1-thread factor bit for bit.
+// `polish` runs Fast on each mesh's first configuration at --tol, then the Whitehead solver's free
+// diffusion (DiffusionMethod::Gtp: every vertex, single-vertex descent moves, no solve) at
+// --polish-tol (default --tol / 100) on the triangulation Fast diffused on, from Fast's result,
+// or with --start-tol from Fast stopped at that looser tolerance (another foliation of the class).
+// Where Whitehead from F(0) does not converge within its move budget (30k vertices and more),
+// this is the check that Fast's foliation is the one Whitehead's moves reach or stay at: the
+// largest relative step on Fast's result (the stopping rule's measure), the moves and seconds
+// the polish took, its energy gap to Fast's, the largest edge difference to Fast's (relative to
+// the largest weight), whether the zeros are Fast's vertices / faces, and the poles.
 #include "hqd/errors.h"
 #include "hqd/generate.h"
 #include "hqd/loop_search.h"
@@ -516,22 +526,87 @@ int factor(const std::vector<std::string>& meshes, int max_threads) {
 #endif
 }
 
+int polish(const std::vector<std::string>& meshes, double tol, double start_tol, double polish_tol, long long cap,
+           const FastKnobs& k) {
+  std::printf("| mesh | genus | vertices | fast seconds | fast energy | fast zeros | fast poles | largest step | start tol | "
+              "polish moves | moves/vertex | polish seconds | polished energy | energy gap to fast | max edge diff | "
+              "same zeros | zeros | poles | converged |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---|\n");
+  auto zeros = [](const Classification& s) {
+    std::vector<std::pair<int, int>> z;
+    for (const auto& x : s.zeros) z.emplace_back(x.is_face ? 1 : 0, x.id);
+    std::sort(z.begin(), z.end());
+    return z;
+  };
+  for (const auto& arg : meshes) {
+    const auto m = load(arg);
+    const auto configs = configurations(m, 1, 1);
+    if (configs.empty()) continue;
+    const FoliateResult r = foliate(m.mesh, m.report, configs[0], solver_options(DiffusionSolver::Fast, tol, 0, k));
+    const Connectivity& c = r.intrinsic ? r.working.conn : r.conn;
+    const std::vector<double>& F = r.intrinsic ? r.working_values : r.diffusion.values;
+    const Classification fast = classify(c, F, r.tau);
+    double wmax = 0.0;
+    for (const auto& L : configs[0]) wmax = std::max(wmax, L.weight);
+    // The stopping rule's measure on Fast's result: the largest unclipped descent step.
+    double step = 0.0;
+    for (int v = 0; v < c.n_vertices; ++v) {
+      const WhiteheadMove mv = optimal_move(c, r.alpha, F, v, r.tau);
+      if (mv.descent) step = std::max(step, mv.gradient / mv.weight_sum / wmax);
+    }
+    // The start: Fast's result itself, or Fast stopped early (a looser tolerance), on the same
+    // triangulation.
+    std::vector<double> start = F;
+    if (start_tol != tol) {
+      const FoliateResult s = foliate(m.mesh, m.report, configs[0], solver_options(DiffusionSolver::Fast, start_tol, 0, k));
+      if (s.intrinsic != r.intrinsic || (r.intrinsic && s.working.flips.size() != r.working.flips.size())) {
+        std::printf("| %s | %d | %d | | | | | | %.0e | the start is on another triangulation | | | | | | | | |\n",
+                    label(arg).c_str(), m.report.genus, m.report.vertices, start_tol);
+        continue;
+      }
+      start = r.intrinsic ? s.working_values : s.diffusion.values;
+    }
+    DiffusionOptions d;
+    d.method = DiffusionMethod::Gtp;
+    d.solver = DiffusionSolver::Whitehead;
+    d.tolerance = polish_tol;
+    d.max_moves = cap;
+    const auto t0 = std::chrono::steady_clock::now();
+    const DiffusionResult p = diffuse(c, r.alpha, std::move(start), wmax, d);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const Classification after = classify(c, p.values, r.tau);
+    double diff = 0.0;
+    for (size_t e = 0; e < F.size(); ++e) diff = std::max(diff, std::abs(p.values[e] - F[e]) / wmax);
+    std::printf("| %s | %d | %d | %.3f | %.12g | %zu | %zu | %.1e | %.0e | %lld | %.1f | %.3f | %.12g | %.2e | %.2e | %s | %zu | %zu | %s |\n",
+                label(arg).c_str(), m.report.genus, m.report.vertices, r.seconds_total, r.diffusion.energy,
+                fast.zeros.size(), fast.poles.size(), step, start_tol, p.moves, static_cast<double>(p.moves) / c.n_vertices,
+                seconds, p.energy, (p.energy - r.diffusion.energy) / r.diffusion.energy, diff,
+                zeros(fast) == zeros(after) ? "yes" : "no", after.zeros.size(), after.poles.size(), p.converged ? "yes" : "no");
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series|kernel|factor [--configs N] [--tol T] [--stage1-tol T] [--cap MOVES] "
+    std::fprintf(stderr, "usage: bench_diffusion scaling|robustness|compare|series|kernel|factor|polish [--configs N] [--tol T] [--polish-tol T] [--start-tol T] [--stage1-tol T] [--cap MOVES] "
                          "[--warm T] [--repair MOVES] [--sweep MOVES] [--only whitehead|fast] [--cholmod] [--fixed-zero-spokes] [--no-absorb] [--no-pole-repair] [--no-local] [--local-rounds N] [--no-first-patch] [--no-coarse-to-fine] [--subdivision-only] [--no-escape] [--loops MODE] [--uv] [--triangulation clamp|intrinsic|auto] [--whitehead-up-to NV] [--threads N] MESH...\n");
     return 2;
   }
   const std::string mode = argv[1];
   double tol = 1e-5;
   long long cap = 0;
+  double polish_tol = 0.0;  // 0: tol / 100
+  double start_tol = 0.0;   // 0: tol
   int n = -1, whitehead_up_to = 0, max_threads = 0;
   FastKnobs k;
   std::vector<std::string> meshes;
   for (int i = 2; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--tol") && i + 1 < argc) tol = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--polish-tol") && i + 1 < argc) polish_tol = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--start-tol") && i + 1 < argc) start_tol = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--cap") && i + 1 < argc) cap = std::atoll(argv[++i]);
     else if (!std::strcmp(argv[i], "--configs") && i + 1 < argc) n = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--stage1-tol") && i + 1 < argc) {
@@ -571,7 +646,7 @@ int main(int argc, char** argv) {
     }
     else if (!std::strncmp(argv[i], "--", 2)) {
       // Never a mesh name: an option given last without its value, or an unknown one.
-      static const char* const kValued[] = {"--tol", "--stage1-tol", "--cap", "--configs", "--warm", "--repair", "--whitehead-up-to",
+      static const char* const kValued[] = {"--tol", "--polish-tol", "--start-tol", "--stage1-tol", "--cap", "--configs", "--warm", "--repair", "--whitehead-up-to",
                                             "--only", "--sweep", "--loops", "--triangulation", "--local-rounds", "--threads"};
       for (const char* v : kValued)
         if (!std::strcmp(argv[i], v)) {
@@ -590,10 +665,19 @@ int main(int argc, char** argv) {
     if (mode == "series") return series(meshes, tol, cap, whitehead_up_to, k);
     if (mode == "kernel") return kernel(meshes, tol, k);
     if (mode == "factor") return factor(meshes, max_threads);
+    if (mode == "polish") {
+      if (polish_tol == 0.0) polish_tol = tol / 100.0;
+      if (start_tol == 0.0) start_tol = tol;
+      if (!(polish_tol > 0.0) || !(start_tol > 0.0)) {
+        std::fprintf(stderr, "error: --polish-tol and --start-tol must be positive numbers\n");
+        return 2;
+      }
+      return polish(meshes, tol, start_tol, polish_tol, cap, k);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   }
-  std::fprintf(stderr, "error: unknown mode %s (scaling, robustness, compare, series, kernel or factor)\n", mode.c_str());
+  std::fprintf(stderr, "error: unknown mode %s (scaling, robustness, compare, series, kernel, factor or polish)\n", mode.c_str());
   return 2;
 }

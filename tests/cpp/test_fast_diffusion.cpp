@@ -122,6 +122,61 @@ TEST(FastDiffusion, NeverAnInvalidFaceOrAPole) {
   }
 }
 
+// Where Whitehead from F(0) cannot be run to convergence (30k vertices and more),
+// `bench_diffusion polish` checks Fast's foliation with Whitehead's own moves instead: Fast
+// stopped early (another foliation of the class), then the Whitehead solver's free diffusion
+// (every vertex, descent moves only, no solve) from there (docs/benchmarks.md, "Whitehead's
+// moves from Fast's result").  Here, where the Whitehead three-step run from F(0) converges too,
+// the check gives that run's foliation (energy to 1e-8, zeros, edges to 1e-6, no pole), and so
+// Fast's; and from Fast's tight result the moves find nothing to do.
+TEST(FastDiffusion, WhiteheadMovesFromAnEarlyFastStopReachTheWhiteheadFoliation) {
+  struct Case {
+    int genus, resolution;
+  };
+  for (const Case k : {Case{2, 6}, Case{3, 5}, Case{4, 4}}) {
+    SCOPED_TRACE("genus " + std::to_string(k.genus));
+    const auto L = test::load_tri_mesh(generate_surface({k.genus, k.resolution}));
+    const Connectivity c0 = build_connectivity(L.mesh);
+    const auto loops = automatic_loops(L.mesh, c0, k.genus, {AutoLoopMode::Handles});
+    const auto whitehead = foliate(L.mesh, L.report, loops, options(DiffusionSolver::Whitehead, 1e-10));
+    const auto tight = foliate(L.mesh, L.report, loops, options(DiffusionSolver::Fast, 1e-10));
+    const auto early = foliate(L.mesh, L.report, loops, options(DiffusionSolver::Fast, 1e-3));
+    ASSERT_TRUE(whitehead.diffusion.converged);
+    ASSERT_TRUE(tight.diffusion.converged);
+    EXPECT_FALSE(tight.diffusion.fell_back);
+    ASSERT_EQ(early.intrinsic, whitehead.intrinsic);
+    ASSERT_EQ(early.working.flips.size(), whitehead.working.flips.size());
+    const Connectivity& c = whitehead.intrinsic ? whitehead.working.conn : whitehead.conn;
+    const auto& W = whitehead.intrinsic ? whitehead.working_values : whitehead.diffusion.values;
+    const auto& F_early = early.intrinsic ? early.working_values : early.diffusion.values;
+    const auto& F_tight = tight.intrinsic ? tight.working_values : tight.diffusion.values;
+    const double wmax = weight_max(loops), E = whitehead.diffusion.energy;
+    DiffusionOptions d;
+    d.method = DiffusionMethod::Gtp;  // free Whitehead moves, every vertex
+    d.solver = DiffusionSolver::Whitehead;
+    d.tolerance = 1e-10;
+    // The early stop is another foliation, further from the minimum.
+    ASSERT_GT(dirichlet_energy(whitehead.alpha, F_early), E * (1 + 1e-8));
+    const DiffusionResult p = diffuse(c, whitehead.alpha, F_early, wmax, d);
+    EXPECT_TRUE(p.converged);
+    EXPECT_NEAR(p.energy, E, 1e-8 * E);
+    const Classification a = classify(c, p.values, whitehead.tau);
+    EXPECT_TRUE(a.poles.empty());
+    EXPECT_EQ(a.invalid_faces, 0);
+    std::vector<std::pair<bool, int>> z;
+    for (const auto& s : a.zeros) z.push_back({s.is_face, s.id});
+    std::sort(z.begin(), z.end());
+    EXPECT_EQ(z, zeros_of(whitehead));
+    double diff = 0.0;
+    for (size_t e = 0; e < W.size(); ++e) diff = std::max(diff, std::abs(p.values[e] - W[e]) / wmax);
+    EXPECT_LT(diff, 1e-6);
+    // From Fast's own result: every move's step is at rounding level, below the tolerance.
+    const DiffusionResult q = diffuse(c, whitehead.alpha, F_tight, wmax, d);
+    EXPECT_LT(q.moves, c.n_vertices);
+    EXPECT_NEAR(q.energy, tight.diffusion.energy, 1e-12 * tight.diffusion.energy);
+  }
+}
+
 // One solve with the combinatorics fixed: energy does not rise, every face stays valid, every
 // vertex and face index stays, and the vertices that moved are coclosed (G = 0).  Not all of
 // them exactly: when blocking vertices are pinned after the solve without solving again, their
