@@ -144,8 +144,11 @@ TEST(FastDiffusion, WhiteheadMovesFromAnEarlyFastStopReachTheWhiteheadFoliation)
     ASSERT_TRUE(whitehead.diffusion.converged);
     ASSERT_TRUE(tight.diffusion.converged);
     EXPECT_FALSE(tight.diffusion.fell_back);
-    ASSERT_EQ(early.intrinsic, whitehead.intrinsic);
-    ASSERT_EQ(early.working.flips.size(), whitehead.working.flips.size());
+    // All three on one triangulation (Triangulation::Auto may keep the clamped input instead).
+    for (const FoliateResult* r : {&tight, &early}) {
+      ASSERT_EQ(r->intrinsic, whitehead.intrinsic);
+      ASSERT_EQ(r->working.flips.size(), whitehead.working.flips.size());
+    }
     const Connectivity& c = whitehead.intrinsic ? whitehead.working.conn : whitehead.conn;
     const auto& W = whitehead.intrinsic ? whitehead.working_values : whitehead.diffusion.values;
     const auto& F_early = early.intrinsic ? early.working_values : early.diffusion.values;
