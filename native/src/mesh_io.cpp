@@ -553,12 +553,6 @@ MeshReport check_soup(const MeshSoup& soup) {
     if (i == 0 || sides[i].key != sides[i - 1].key) edge_key.push_back(sides[i].key), edge_begin.push_back(static_cast<int>(i));
   edge_begin.push_back(static_cast<int>(sides.size()));
   r.edges = static_cast<int>(edge_key.size());
-  auto faces_at = [&](long long k) {  // how many good faces use the edge with key k
-    const auto it = std::lower_bound(edge_key.begin(), edge_key.end(), k);
-    if (it == edge_key.end() || *it != k) return 0;
-    const size_t e = static_cast<size_t>(it - edge_key.begin());
-    return edge_begin[e + 1] - edge_begin[e];
-  };
 
   detail::DisjointSets boundary_sets(nv);
   std::vector<char> on_boundary(nv, 0);
@@ -627,7 +621,9 @@ MeshReport check_soup(const MeshSoup& soup) {
       if (good[f])
         for (int i : soup.triangles[f]) vf[fill[i]++] = f;
   }
-  std::vector<std::pair<int, int>> at_other;  // (other endpoint, local face index) of manifold edges
+  // Every good face on an edge v-o is one of v's, so the faces at v that name o are all the
+  // faces on that edge: a run of exactly two is a manifold edge, which joins its two faces.
+  std::vector<std::pair<int, int>> at_other;  // (other endpoint, local face index)
   for (int v = 0; v < nv; ++v) {
     const int b = vf_begin[v], n = vf_begin[v + 1] - b;
     if (n < 2) continue;
@@ -635,10 +631,14 @@ MeshReport check_soup(const MeshSoup& soup) {
     at_other.clear();
     for (int i = 0; i < n; ++i)
       for (int o : soup.triangles[vf[b + i]])
-        if (o != v && faces_at(key(v, o)) == 2) at_other.push_back({o, i});
+        if (o != v) at_other.push_back({o, i});
     std::sort(at_other.begin(), at_other.end());
-    for (size_t k = 1; k < at_other.size(); ++k)
-      if (at_other[k].first == at_other[k - 1].first) fan.unite(at_other[k - 1].second, at_other[k].second);
+    for (size_t k = 0; k < at_other.size();) {
+      size_t end = k + 1;
+      while (end < at_other.size() && at_other[end].first == at_other[k].first) ++end;
+      if (end - k == 2) fan.unite(at_other[k].second, at_other[k + 1].second);
+      k = end;
+    }
     int fans = 0;
     for (int i = 0; i < n; ++i) fans += fan.find(i) == i;
     if (fans > 1) ++r.non_manifold_vertices;
