@@ -262,6 +262,7 @@ struct FoliateRun {
   std::vector<hqd::Loop> loops;      // empty with --loops auto for param: parameterize finds them
   hqd::AutoLoopOptions auto_loops;   // --loops auto[:MODE]
   std::string shortfall;             // the automatic loops' warning, if any
+  bool automatic = false;            // --loops auto[:MODE]
   hqd::FoliateOptions options;
   std::string method;
   bool quiet = false;
@@ -324,6 +325,7 @@ FoliateRun prepare_foliate(const Args& a, bool find_auto) {
   const std::string loops_arg = a.get("loops");
   if (loops_arg == "auto" || loops_arg.rfind("auto:", 0) == 0) {
     run.auto_loops.mode = hqd::parse_auto_loop_mode(loops_arg == "auto" ? "handles" : loops_arg.substr(5));
+    run.automatic = true;
     if (find_auto) {
       auto found = hqd::automatic_loops_or_fewer(run.loaded.mesh, hqd::build_connectivity(run.loaded.mesh),
                                                  run.loaded.report.genus, run.auto_loops);
@@ -349,7 +351,10 @@ void print_summary(const FoliateRun& run, const hqd::FoliateResult& r) {
 int cmd_foliate(int argc, char** argv) {
   Args a = parse(argc, argv, kRunFlags, kFoliateOptions);
   const auto run = prepare_foliate(a, true);
-  auto result = hqd::foliate(run.loaded.mesh, run.loaded.report, run.loops, run.options);
+  // Automatic loops get the pole relief, as in param (pipeline.h); a loops file keeps its weights.
+  std::vector<hqd::Loop> loops = run.loops;
+  auto result = run.automatic ? hqd::foliate_with_pole_relief(run.loaded.mesh, run.loaded.report, loops, run.options)
+                              : hqd::foliate(run.loaded.mesh, run.loaded.report, loops, run.options);
   if (!run.shortfall.empty()) result.warnings.insert(result.warnings.begin(), run.shortfall);
   if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
   auto report = hqd::foliate_report_json(run.loaded.mesh, run.loaded.report, result, run.method);

@@ -45,7 +45,10 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     if (e < 0) throw InvalidInput("uncut edge (" + std::to_string(a) + ", " + std::to_string(b) + ") is not an edge of the mesh");
     uncut.push_back(e);
   }
-  r.foliation = foliate(mesh, report, r.loops, opts.foliate);
+  // Automatic loops' weights are the library's to choose: where their run keeps poles, the
+  // loops nearest them are lowered (pipeline.h, PoleRelief); r.loops gets the weights used.
+  r.foliation = r.automatic_loops ? foliate_with_pole_relief(mesh, report, r.loops, opts.foliate, opts.pole_relief)
+                                  : foliate(mesh, report, r.loops, opts.foliate);
   r.warnings = r.foliation.warnings;
   if (!shortfall.empty()) r.warnings.insert(r.warnings.begin(), shortfall);
   // Auto's redo on the input triangulation (below) is given the loops found, so it says nothing

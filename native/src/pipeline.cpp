@@ -15,6 +15,7 @@
 #include <future>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <system_error>
 
 namespace hqd {
@@ -368,6 +369,94 @@ bool poles_can_be_cones(const FoliateResult& r) {
   for (const auto& p : s.poles)
     if (p.is_face || p.index != 1) return false;
   return true;
+}
+
+namespace {
+
+// The singularities the result's poles count on (the working triangulation's, as in the report).
+const Classification& counted_singularities(const FoliateResult& r) {
+  return r.intrinsic && !r.working.flips.empty() ? r.working_singularities : r.singularities;
+}
+
+// For each vertex of `conn`, the loop whose vertices are fewest edges away (a breadth-first
+// search from every loop's vertices at once, seeded in loop order: ties go to the lower index).
+std::vector<int> nearest_loop(const Connectivity& conn, const std::vector<Loop>& loops) {
+  std::vector<int> owner(conn.n_vertices, -1), queue;
+  queue.reserve(conn.n_vertices);
+  for (size_t i = 0; i < loops.size(); ++i)
+    for (int v : loops[i].vertices)
+      if (v >= 0 && v < conn.n_vertices && owner[v] < 0) owner[v] = static_cast<int>(i), queue.push_back(v);
+  for (size_t k = 0; k < queue.size(); ++k) {
+    const int v = queue[k];
+    for (int j = conn.star_begin[v]; j < conn.star_begin[v + 1]; ++j) {
+      const int w = conn.star_nbr[j];
+      if (owner[w] < 0) owner[w] = owner[v], queue.push_back(w);
+    }
+  }
+  return owner;
+}
+
+std::string weight_text(double w) {
+  std::ostringstream out;
+  out << w;
+  return out.str();
+}
+
+}  // namespace
+
+FoliateResult foliate_with_pole_relief(const TriMesh& mesh, const MeshReport& report, std::vector<Loop>& loops,
+                                       const FoliateOptions& opts, const PoleRelief& relief) {
+  FoliateResult first = foliate(mesh, report, loops, opts);
+  if (relief.rounds <= 0 || !(relief.factor > 0.0 && relief.factor < 1.0)) return first;
+  double seconds = first.seconds_total;
+  std::vector<Loop> tried = loops;
+  std::vector<char> lowered(loops.size(), 0);
+  FoliateResult last;
+  int reruns = 0;
+  // "loop 10 (1 -> 0.25)": every loop lowered so far, with its weight before and now.
+  auto lowered_text = [&] {
+    std::string which;
+    int n = 0;
+    for (size_t i = 0; i < tried.size(); ++i)
+      if (lowered[i])
+        which += std::string(n++ ? ", " : "") + "loop " + std::to_string(i) + " (" + weight_text(loops[i].weight) +
+                 " -> " + weight_text(tried[i].weight) + ")";
+    return which;
+  };
+  for (int round = 0; round < relief.rounds; ++round) {
+    const FoliateResult& r = round == 0 ? first : last;
+    const Classification& s = counted_singularities(r);
+    if (s.poles.empty() || !poles_can_be_cones(r)) break;  // none, or not a converged run's stuck vertex poles
+    const std::vector<int> owner = nearest_loop(r.conn, tried);
+    std::vector<char> hit(tried.size(), 0);
+    for (const auto& p : s.poles)
+      if (owner[p.id] >= 0) hit[owner[p.id]] = 1;
+    for (size_t i = 0; i < tried.size(); ++i)
+      if (hit[i]) tried[i].weight *= relief.factor, lowered[i] = 1;
+    last = foliate(mesh, report, tried, opts);
+    seconds += last.seconds_total;
+    ++reruns;
+    if (!counted_singularities(last).poles.empty()) continue;
+    const size_t poles = counted_singularities(first).poles.size();
+    last.warnings.insert(last.warnings.begin(),
+                         "the automatic loops at their weights left " + std::to_string(poles) +
+                             (poles == 1 ? " pole" : " poles") + "; with a lower weight on the loops nearest to " +
+                             (poles == 1 ? "it" : "them") + ", " + lowered_text() + ", the foliation is pole-free");
+    last.seconds_total = seconds;
+    loops = std::move(tried);
+    return last;
+  }
+  if (reruns > 0) {
+    const size_t left = counted_singularities(last).poles.size();
+    first.warnings.insert(first.warnings.begin(),
+                          "with the loops nearest the poles lowered, " + lowered_text() + ", the " +
+                              (reruns == 1 ? std::string("rerun") : std::to_string(reruns) + " reruns") + " left " +
+                              std::to_string(left) + (left == 1 ? " pole" : " poles") +
+                              (last.diffusion.converged ? "" : " and did not converge") +
+                              "; the run at the loops' own weights is kept");
+  }
+  first.seconds_total = seconds;
+  return first;
 }
 
 bool auto_keeps_clamped(const FoliateResult& intrinsic, const FoliateResult& clamped) {

@@ -4,8 +4,10 @@
 #include "support.h"
 
 #include "hqd/generate.h"
+#include "hqd/parameterize.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -194,6 +196,33 @@ TEST(AutoLoops, LargeSharedMeshesDiffuse) {
     if (k.pants) check_system(m, AutoLoopMode::Pants, true, std::string(k.file) + " pants");
   }
   if (found == 0) GTEST_SKIP() << "shared meshes not present";
+}
+
+// wheel_28k's automatic handles at weight 1 converge with 2 vertex poles beside loop 10 (the rim
+// band's; docs/algorithm-notes.md Sec. 3).  The pole relief (pipeline.h) gives that loop a
+// quarter of its weight and runs again: pole-free, converged, zeros of index -40, and the loops
+// returned carry the weights used.  (About 45 s alone: two runs of the diffusion.)
+TEST(AutoLoops, WheelHandlesArePoleFreeWithThePoleRelief) {
+  const auto path = test::shared_mesh("wheel_28k.off");
+  if (!path) GTEST_SKIP() << "shared meshes not present";
+  const auto m = load_mesh(*path);
+  const ParameterizeResult r = parameterize(m.mesh, m.report, {});
+  ASSERT_TRUE(r.automatic_loops);
+  ASSERT_EQ(r.loops.size(), 11u);
+  for (size_t i = 0; i < r.loops.size(); ++i) EXPECT_DOUBLE_EQ(r.loops[i].weight, i == 10 ? 0.25 : 1.0) << "loop " << i;
+  const FoliateResult& f = r.foliation;
+  const auto& s = f.intrinsic && !f.working.flips.empty() ? f.working_singularities : f.singularities;
+  EXPECT_TRUE(f.diffusion.converged);
+  EXPECT_TRUE(s.poles.empty()) << s.poles.size() << " poles";
+  EXPECT_EQ(s.index_sum, -40);
+  for (const auto& z : s.zeros) EXPECT_LT(z.index, 0);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.front().find("loop 10 (1 -> 0.25)"), std::string::npos) << r.warnings.front();
+  // The loops reported are the ones used: the run from them is this run.
+  ASSERT_EQ(f.loops.size(), 11u);
+  EXPECT_DOUBLE_EQ(f.loops[10].weight, 0.25);
+  for (const auto& face : r.coords.corner_uv)
+    for (const auto& uv : face) ASSERT_TRUE(std::isfinite(uv[0]) && std::isfinite(uv[1]));
 }
 
 // Pants on every closed genus >= 1 shared mesh (3g - 3 loops, 2g - 2 pairs of pants); the

@@ -13,7 +13,9 @@
 // PolePolicy::Error, the foliation keeps a pole), Cancelled if the progress callback returns false.
 //
 // Poles.  The three-step diffusion is meant to end pole-free, and does on every shared mesh
-// but two stress meshes (README Status).  A vertex pole it leaves (a stuck 1-prong point) is
+// but two stress meshes (README Status).  From automatic loops, a converged run's poles first
+// get the pole relief (pipeline.h: the loops nearest them lowered, the run redone; wheel_28k's
+// handles end pole-free that way).  A vertex pole it leaves (a stuck 1-prong point) is
 // a cone point of the natural coordinates like a zero, of angle pi instead of 3 pi, and the map
 // is conformal everywhere else (F is balanced at every other vertex): by default the UVs are
 // made and a warning names the poles (PolePolicy::Cones); PolePolicy::Error refuses, as before.
@@ -42,6 +44,7 @@ struct ParameterizeOptions {
   PolePolicy poles = PolePolicy::Cones;  ///< what to do with poles the diffusion leaves (above)
   NaturalCoordsOptions coords;   ///< v method and the natural coordinates' tolerances
   AutoLoopOptions auto_loops;    ///< used when no loops are given
+  PoleRelief pole_relief;        ///< for the automatic loops only (pipeline.h); given loops keep their weights
   /// Vertex pairs the seam must not use: the diagonals a caller added to split its quads and
   /// ngons, so that each input polygon gets its UVs from one chart.  Each must be a mesh edge.
   std::vector<std::array<int, 2>> uncut_edges;

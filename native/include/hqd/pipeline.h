@@ -142,6 +142,26 @@ bool poles_can_be_cones(const FoliateResult& r);
 /// where the clamped one has fewer poles.
 bool auto_keeps_clamped(const FoliateResult& intrinsic, const FoliateResult& clamped);
 
+/// Pole relief, for loops whose weights are the library's choice (automatic loops, weight 1
+/// each), never for a caller's.  Every choice of weights has its own harmonic foliation
+/// (Hubbard-Masur; the paper's Theorem 5.2), so where the diffusion converges but leaves vertex
+/// poles (stuck one-prong points beside a loop: wheel_28k's handles leave 2 within 4 rings of
+/// the loop round its rim band, docs/algorithm-notes.md Sec. 3), the weight of the loop nearest
+/// each pole is multiplied by `factor` and the diffusion run again, at most `rounds` times.
+struct PoleRelief {
+  int rounds = 1;        ///< reruns at most; 0 turns the relief off
+  double factor = 0.25;  ///< in (0, 1): each round's weight multiplier for the loops nearest the poles
+};
+
+/// foliate(), then the pole relief above while the run converged with vertex poles only
+/// (poles_can_be_cones) and rounds are left.  The first pole-free run is returned, `loops`
+/// updated to the weights it used, with a warning first in its list naming the loops lowered;
+/// if no round gives one, the first run, with `loops` unchanged.  A loop's nearest pole is
+/// counted in edges of the input mesh (ties: the lower loop index).  `seconds_total` counts
+/// every run made.
+FoliateResult foliate_with_pole_relief(const TriMesh& mesh, const MeshReport& report, std::vector<Loop>& loops,
+                                       const FoliateOptions& opts = {}, const PoleRelief& relief = {});
+
 /// Position of a singularity: the vertex, or the face's centroid.
 std::array<double, 3> singularity_position(const TriMesh& mesh, const Connectivity& c, const Singularity& s);
 
