@@ -100,7 +100,9 @@ def parameterize(
     loops: closed edge loops as vertex cycles (last vertex not repeated); None, [] or "auto"
         finds them automatically (`auto_mode`: "handles", "tunnels" or "pants", or the string
         "auto:MODE"; where the pants search gets stuck it continues with the loops found, and
-        `warnings` says so).
+        `warnings` says so; where a converged run from them leaves poles, the loops nearest the
+        poles are rerun once at a quarter of their weight, kept if pole-free: `loops` in the
+        result has the weights used, and `warnings` says so).  Given loops keep their weights.
     weights: one positive weight per loop (default 1).
     v_method: "lsq" (seamless least-squares conjugate, default) or "dual" (the paper's Alg. 3).
     diffusion: "three-step" (the paper's Algorithm 2) or "gtp" (the baseline).
