@@ -178,7 +178,8 @@ TEST(AutoLoops, SharedMeshes) {
 // The diffusion from the automatic loops on the shared meshes of 20k to 55k vertices where it
 // finishes: pole-free, zeros of index 4 - 4g, every mode (about 50 s in all at tolerance 1e-5).
 // seahorse_50k and wheel_28k are not here: their slivers (down to 0.0013 and 0.065 degrees) leave
-// poles that neither the rounds nor the pole repair remove (docs/algorithm-notes.md Sec. 3).
+// poles that neither the rounds nor the pole repair remove at weight 1 (docs/algorithm-notes.md
+// Sec. 3); wheel_28k's handles end pole-free through the pole relief (WheelHandlesArePoleFree...).
 TEST(AutoLoops, LargeSharedMeshesDiffuse) {
   struct Case {
     const char* file;
@@ -196,6 +197,69 @@ TEST(AutoLoops, LargeSharedMeshesDiffuse) {
     if (k.pants) check_system(m, AutoLoopMode::Pants, true, std::string(k.file) + " pants");
   }
   if (found == 0) GTEST_SKIP() << "shared meshes not present";
+}
+
+// The pole relief's contract (pipeline.h), on runs that end converged with vertex poles: the GTP
+// baseline's on the procedural genus-2 surface (as in NaturalCoords.PolesBecomeConePointsOfAnglePi).
+// The loops lowered are exactly those nearest a pole (hop distance, ties to the lower index), each
+// by the factor once; a pole-free rerun is returned with the new weights and a warning first;
+// otherwise the first run itself, the loops as given.  Rounds 0 is foliate().  (Here the one
+// such configuration's rerun keeps a pole, so the refusal is what runs; the kept rerun is
+// wheel_28k's, below.)
+TEST(AutoLoops, PoleReliefLowersTheLoopsNearestThePolesAndKeepsOnlyAPoleFreeRerun) {
+  FoliateOptions fo;
+  fo.diffusion.method = DiffusionMethod::Gtp;
+  fo.diffusion.tolerance = 1e-6;
+  fo.triangulation = Triangulation::Clamp;
+  const auto L = test::load_tri_mesh(generate_surface({2, 8}));
+  const Connectivity c = build_connectivity(L.mesh);
+  int cases = 0;
+  // Hop distance from v to every vertex.
+  auto hops = [&](int v) {
+    std::vector<int> d(c.n_vertices, -1), queue{v};
+    d[v] = 0;
+    for (size_t k = 0; k < queue.size(); ++k)
+      for (int j = c.star_begin[queue[k]]; j < c.star_begin[queue[k] + 1]; ++j)
+        if (d[c.star_nbr[j]] < 0) d[c.star_nbr[j]] = d[queue[k]] + 1, queue.push_back(c.star_nbr[j]);
+    return d;
+  };
+  for (const auto& loops : test::loop_configurations(L.mesh, c, 2, 12, 7)) {
+    const FoliateResult plain = foliate(L.mesh, L.report, loops, fo);
+    if (plain.singularities.poles.empty() || !poles_can_be_cones(plain)) continue;
+    ++cases;
+    std::vector<char> nearest(loops.size(), 0);
+    for (const auto& p : plain.singularities.poles) {
+      const auto d = hops(p.id);
+      int best = -1, best_d = 0;
+      for (size_t i = 0; i < loops.size(); ++i)
+        for (int v : loops[i].vertices)
+          if (best < 0 || d[v] < best_d) best = static_cast<int>(i), best_d = d[v];
+      nearest[best] = 1;
+    }
+    std::vector<Loop> relieved = loops;
+    const FoliateResult r = foliate_with_pole_relief(L.mesh, L.report, relieved, fo, PoleRelief{1, 0.25});
+    ASSERT_EQ(relieved.size(), loops.size());
+    ASSERT_FALSE(r.warnings.empty());
+    for (size_t i = 0; i < loops.size(); ++i)  // the warning names the loops lowered, and only those
+      EXPECT_EQ(r.warnings.front().find("loop " + std::to_string(i) + " (") != std::string::npos, nearest[i] != 0)
+          << "loop " << i << ": " << r.warnings.front();
+    if (r.singularities.poles.empty()) {
+      for (size_t i = 0; i < loops.size(); ++i)
+        EXPECT_DOUBLE_EQ(relieved[i].weight, loops[i].weight * (nearest[i] ? 0.25 : 1.0)) << "loop " << i;
+      EXPECT_NE(r.warnings.front().find("the foliation is pole-free"), std::string::npos) << r.warnings.front();
+      for (size_t i = 0; i < loops.size(); ++i) EXPECT_DOUBLE_EQ(r.loops[i].weight, relieved[i].weight);
+    } else {
+      for (size_t i = 0; i < loops.size(); ++i) EXPECT_EQ(relieved[i].weight, loops[i].weight);
+      EXPECT_NE(r.warnings.front().find("the run at the loops' own weights is kept"), std::string::npos)
+          << r.warnings.front();
+      EXPECT_EQ(r.diffusion.values, plain.diffusion.values);
+    }
+    std::vector<Loop> off = loops;
+    const FoliateResult none = foliate_with_pole_relief(L.mesh, L.report, off, fo, PoleRelief{0, 0.25});
+    EXPECT_EQ(none.diffusion.values, plain.diffusion.values);
+    EXPECT_EQ(none.warnings, plain.warnings);
+  }
+  ASSERT_GE(cases, 1) << "no configuration left a converged run with vertex poles";
 }
 
 // wheel_28k's automatic handles at weight 1 converge with 2 vertex poles beside loop 10 (the rim
