@@ -179,7 +179,8 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     else if (cones_made == 0) what = joined(total);
     else what = std::to_string(cones_made) + " " + made(cones_made) + ", " + std::to_string(merged) + " " + joined(merged);
     r.warnings.push_back(std::to_string(s.poles.size()) + (one ? " pole (" : " poles (") + pole_where + ") left by the diffusion: " +
-                         what + "; moving or adding loops there, or another loop mode, may avoid " + (one ? "it" : "them"));
+                         what + "; moving or adding loops there, a lower weight on the loop nearest " + (one ? "it" : "them") +
+                         ", or another loop mode, may avoid " + (one ? "it" : "them"));
   }
   r.warnings.insert(r.warnings.end(), r.coords.warnings.begin(), r.coords.warnings.end());
   {
