@@ -40,11 +40,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -143,6 +146,18 @@ void write_json(const nlohmann::json& j, const std::string& path) {
   out << text << "\n";
 }
 
+/// Whether two paths name one file (`./m.obj` and `m.obj`, a link and its target).  Never throws.
+bool same_file(const std::string& x, const std::string& y) noexcept {
+  namespace fs = std::filesystem;
+  try {
+    std::error_code ec;
+    if (fs::exists(x, ec) && fs::exists(y, ec)) return fs::equivalent(x, y, ec);
+    return fs::weakly_canonical(x, ec) == fs::weakly_canonical(y, ec);
+  } catch (...) {
+    return x == y;
+  }
+}
+
 /// The report of a foliate or param run that failed: {"ok": false, "command", "mesh" (the first
 /// argument that is neither an option nor an option's value; absent if none), "error": {"kind",
 /// "message"}, "exit_status"}.  Kinds: invalid_input, topology, solver, cancelled, internal.
@@ -170,7 +185,9 @@ void write_failure_report(int argc, char** argv, const std::string& kind, const 
       if (k == "report") path = value;
       else others.push_back(value);
     }
-    if (path.empty() || path == mesh || std::find(others.begin(), others.end(), path) != others.end()) return;
+    if (path.empty() || (!mesh.empty() && same_file(path, mesh))) return;
+    for (const auto& other : others)
+      if (same_file(path, other)) return;
     nlohmann::json j = {{"ok", false},
                         {"command", cmd},
                         {"error", {{"kind", kind}, {"message", message}}},
@@ -188,6 +205,34 @@ std::string one_mesh(const Args& a) {
   return a.positional[0];
 }
 
+/// Checked before a run, so a long run does not end in an output it cannot write, and a run
+/// that works does not replace what it read: each output option given (`outputs`) must name a
+/// file in a folder that exists, not a folder, not the mesh or the loops file read, and not the
+/// file of another output.
+void check_outputs(const Args& a, const std::vector<std::string>& outputs) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> inputs = a.positional;
+  const std::string loops = a.get("loops");
+  if (!loops.empty() && loops != "auto" && loops.rfind("auto:", 0) != 0) inputs.push_back(loops);
+  std::vector<std::string> seen;
+  for (const auto& k : outputs) {
+    if (!a.has(k)) continue;
+    const std::string path = a.get(k);
+    std::error_code ec;
+    if (path.empty()) throw hqd::InvalidInput("--" + k + " needs a file name");
+    if (fs::is_directory(path, ec)) throw hqd::InvalidInput("--" + k + " '" + path + "' is a folder, not a file");
+    const fs::path folder = fs::path(path).parent_path();
+    if (!folder.empty() && !fs::is_directory(folder, ec))
+      throw hqd::InvalidInput("cannot write '" + path + "': there is no folder '" + folder.string() + "'");
+    for (const auto& in : inputs)
+      if (same_file(path, in)) throw hqd::InvalidInput("--" + k + " '" + path + "' is an input of this command; name another file");
+    for (const auto& other : seen)
+      if (same_file(path, a.get(other)))
+        throw hqd::InvalidInput("--" + k + " and --" + other + " name the same file '" + path + "'");
+    seen.push_back(k);
+  }
+}
+
 int cmd_info(int argc, char** argv) {
   Args a = parse(argc, argv, {}, {});
   const auto soup = hqd::read_soup(one_mesh(a));
@@ -198,6 +243,7 @@ int cmd_info(int argc, char** argv) {
 int cmd_generate(int argc, char** argv) {
   Args a = parse(argc, argv, {}, {"genus", "resolution", "subdivide", "out"});
   if (!a.has("out")) throw hqd::InvalidInput("generate needs --out MESH.obj");
+  check_outputs(a, {"out"});
   if (!a.has("genus")) throw hqd::InvalidInput("generate needs --genus G");
   hqd::GenerateOptions o;
   o.genus = static_cast<int>(to_int(a.get("genus"), "--genus"));
@@ -244,6 +290,7 @@ std::vector<hqd::Loop> find_loops(const hqd::LoadedMesh& loaded, const std::stri
 
 int cmd_loops(int argc, char** argv) {
   Args a = parse(argc, argv, {}, {"mode", "count", "out"});
+  check_outputs(a, {"out"});
   const auto loaded = hqd::load_mesh(one_mesh(a));
   const std::string mode = a.get("mode", a.has("count") ? "greedy" : "handles");
   if (mode != "handles" && mode != "tunnels" && mode != "pants" && mode != "greedy")
@@ -267,6 +314,11 @@ struct FoliateRun {
   std::string method;
   bool quiet = false;
   bool tty = false;
+  std::shared_ptr<bool> progress_printed = std::make_shared<bool>(false);  // a progress line was written
+  /// Ends the redrawn progress line on a terminal, if one was written.
+  void end_progress() const {
+    if (tty && *progress_printed) std::fprintf(stderr, "\n");
+  }
 };
 
 // Parses the options shared by foliate and param, loads the mesh and reads the loops, or finds
@@ -307,13 +359,16 @@ FoliateRun prepare_foliate(const Args& a, bool find_auto) {
   run.quiet = a.has("quiet");
   run.tty = isatty(2);
   if (!run.quiet) {
-    // At most five updates a second on a terminal (one line, redrawn), one every 5 s in a log.
-    auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+    // At most five updates a second on a terminal (one line, redrawn), one every 5 s in a log;
+    // the first one after that long, so a short run leaves no progress line in a log.
+    auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
     const bool tty = run.tty;
-    o.diffusion.progress = [tty, last](const hqd::Progress& p) {
+    auto printed = run.progress_printed;
+    o.diffusion.progress = [tty, last, printed](const hqd::Progress& p) {
       const auto now = std::chrono::steady_clock::now();
       if (now - *last < std::chrono::milliseconds(tty ? 200 : 5000)) return true;
       *last = now;
+      *printed = true;
       std::fprintf(stderr, tty ? "\r%s %5.1f%%  moves %lld  energy %.10g   " : "%s %5.1f%%  moves %lld  energy %.10g\n",
                    p.stage.c_str(), 100.0 * p.fraction, p.moves, p.energy);
       return true;
@@ -350,13 +405,14 @@ void print_summary(const FoliateRun& run, const hqd::FoliateResult& r) {
 
 int cmd_foliate(int argc, char** argv) {
   Args a = parse(argc, argv, kRunFlags, kFoliateOptions);
+  check_outputs(a, {"report", "foliation-out"});
   const auto run = prepare_foliate(a, true);
   // Automatic loops get the pole relief, as in param (pipeline.h); a loops file keeps its weights.
   std::vector<hqd::Loop> loops = run.loops;
   auto result = run.automatic ? hqd::foliate_with_pole_relief(run.loaded.mesh, run.loaded.report, loops, run.options)
                               : hqd::foliate(run.loaded.mesh, run.loaded.report, loops, run.options);
   if (!run.shortfall.empty()) result.warnings.insert(result.warnings.begin(), run.shortfall);
-  if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
+  run.end_progress();
   auto report = hqd::foliate_report_json(run.loaded.mesh, run.loaded.report, result, run.method);
   report["ok"] = true;
   // The report last: it says the run worked only once every other output is written.
@@ -371,6 +427,12 @@ int cmd_foliate(int argc, char** argv) {
 int cmd_param(int argc, char** argv) {
   Args a = parse(argc, argv, kRunFlags, kParamOptions);
   if (!a.has("out")) throw hqd::InvalidInput("param needs --out OUT.obj");
+  {
+    std::string ext = std::filesystem::path(a.get("out")).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
+    if (ext != ".obj") throw hqd::InvalidInput("param writes an OBJ file: --out must end in .obj, got '" + a.get("out") + "'");
+  }
+  check_outputs(a, {"out", "report", "uv-svg"});
   hqd::ParameterizeOptions po;
   const std::string vm = a.get("v-method", "lsq");
   if (vm == "lsq") po.coords.v_method = hqd::VMethod::Lsq;
@@ -384,7 +446,7 @@ int cmd_param(int argc, char** argv) {
   po.foliate = run.options;
   po.auto_loops = run.auto_loops;  // used when run.loops is empty (--loops auto)
   const auto r = hqd::parameterize(run.loaded.mesh, run.loaded.report, run.loops, po);
-  if (!run.quiet && run.tty) std::fprintf(stderr, "\n");
+  run.end_progress();
   const auto& nc = r.coords;
   hqd::write_obj_with_uvs(a.get("out"), run.loaded.mesh, nc.corner_uv);
   if (a.has("uv-svg")) {

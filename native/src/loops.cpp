@@ -63,12 +63,17 @@ std::vector<Loop> parse_loops_json(const std::string& text) {
     const auto& item = j["loops"][i];
     if (!item.is_object() || !item.contains("vertices") || !item["vertices"].is_array())
       throw InvalidInput(loop_name(i) + ": expected an object with a \"vertices\" array");
+    for (const auto& [key, value] : item.items())
+      if (key != "vertices" && key != "weight" && key != "name")
+        throw InvalidInput(loop_name(i) + ": unknown key \"" + key + "\" (a loop has \"vertices\", and optionally \"weight\" and \"name\")");
     Loop loop;
     for (const auto& v : item["vertices"]) {
       if (!v.is_number_integer() || v.get<long long>() < 0 || v.get<long long>() > 2147483647LL)
         throw InvalidInput(loop_name(i) + ": vertex indices must be non-negative integers");
       loop.vertices.push_back(v.get<int>());
     }
+    // A polyline's closing vertex (the first one again) is dropped: the loop closes by itself.
+    if (loop.vertices.size() > 3 && loop.vertices.front() == loop.vertices.back()) loop.vertices.pop_back();
     if (item.contains("weight")) {
       if (!item["weight"].is_number()) throw InvalidInput(loop_name(i) + ": \"weight\" must be a number");
       loop.weight = item["weight"].get<double>();
@@ -101,13 +106,14 @@ void validate_loops(const Connectivity& c, int genus, const std::vector<Loop>& l
   std::vector<int> owner(c.n_vertices, -1);
   for (int i = 0; i < n_loops; ++i) {
     const auto& L = loops[i];
-    char buf[160];
+    char buf[240];
     if (!std::isfinite(L.weight) || L.weight <= 0.0) {
       std::snprintf(buf, sizeof buf, ": weight must be positive (got %g)", L.weight);
       throw InvalidInput(loop_name(i) + buf);
     }
     if (L.weight < kMinWeightRatio * wmax) {
-      std::snprintf(buf, sizeof buf, ": weight %g is less than %g of the largest weight (%g)", L.weight, kMinWeightRatio, wmax);
+      std::snprintf(buf, sizeof buf, ": weight %.9g is below %g of the largest weight (%.9g); keep the weights within a factor of %.0f",
+                    L.weight, kMinWeightRatio, wmax, 1.0 / kMinWeightRatio);
       throw InvalidInput(loop_name(i) + buf);
     }
     const int n = static_cast<int>(L.vertices.size());
@@ -118,7 +124,9 @@ void validate_loops(const Connectivity& c, int genus, const std::vector<Loop>& l
                            std::to_string(c.n_vertices) + " vertices)");
     for (int k = 0; k < n; ++k) {
       const int v = L.vertices[k];
-      if (owner[v] == i) throw InvalidInput(loop_name(i) + " is not simple: it visits vertex " + std::to_string(v) + " twice");
+      if (owner[v] == i)
+        throw InvalidInput(loop_name(i) + " is not simple: it visits vertex " + std::to_string(v) + " twice" +
+                           (k == n - 1 && v == L.vertices[0] ? " (as its first and last vertex: list each vertex once)" : ""));
       if (owner[v] >= 0)
         throw TopologyError("loops " + std::to_string(owner[v]) + " and " + std::to_string(i) + " are not disjoint: both use vertex " + std::to_string(v));
       owner[v] = i;

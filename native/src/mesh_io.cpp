@@ -434,6 +434,8 @@ void read_stl(const std::string& path, const std::string& text, MeshSoup& soup) 
 MeshSoup read_soup(const std::string& path) {
   static Silence silence;  // OpenMesh's reader reports through its own streams; the core never prints.
   {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw InvalidInput("'" + path + "' is a folder, not a mesh file");
     std::ifstream probe(path);
     if (!probe) throw InvalidInput("cannot open mesh file '" + path + "'");
   }

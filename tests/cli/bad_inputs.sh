@@ -87,7 +87,7 @@ expect no_loops "no loops" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/empty.j
 expect negative_weight "weight must be positive" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/negative.json"
 # A run stopped by the move cap is a solver error (exit 1) that says so.
 EXPECT_RC=1 expect move_cap "which stopped at the move cap (.* moves; raise max_moves, --max-moves)" -- "$hqd" param "$tmp/g2.obj" --loops auto --max-moves 1000 --quiet --out "$tmp/x.obj"
-expect light_weight "loop 1: weight 1e-07 is less than 1e-06 of the largest weight (1)" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/light.json"
+expect light_weight "loop 1: weight 1e-07 is below 1e-06 of the largest weight (1); keep the weights within a factor of 1000000" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/light.json"
 expect contractible_or_edge "loop 0" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/tri.json"
 expect crossing "not disjoint" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/twice.json"
 expect bad_method "three-step or gtp" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops.json" --diffusion fast
@@ -133,7 +133,7 @@ expect report_garbage "cannot parse" -- "$hqd" param "$tmp/garbage.obj" --loops 
 report_says report_garbage "$tmp/fail_report.json" invalid_input
 expect report_genus0 "genus 0" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json" --report "$tmp/fail_report2.json"
 report_says report_genus0 "$tmp/fail_report2.json" topology
-expect report_unwritable "genus 0" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json" --report "$tmp/no/such/dir/r.json"
+expect report_unwritable "cannot write .*/no/such/dir/r.json.: there is no folder" -- "$hqd" foliate "$tmp/octa.obj" --loops "$tmp/tri.json" --report "$tmp/no/such/dir/r.json"
 # A bad byte in the message (an unparseable loops file echoes it): still one line, and a report.
 printf '{"loops": [\xff]}' >"$tmp/badbyte.json"
 expect report_bad_byte "not valid JSON" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/badbyte.json" --report "$tmp/fail_report3.json"
@@ -143,7 +143,7 @@ expect report_after_unknown "unknown option --bogus" -- "$hqd" foliate "$tmp/g2.
 report_says report_after_unknown "$tmp/fail_report4.json" invalid_input
 # A failure never overwrites a file of its own command line.
 cp "$tmp/g2_loops.json" "$tmp/g2_loops_copy.json"
-expect report_is_loops "--tol must be" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops_copy.json" --tol 0 --report "$tmp/g2_loops_copy.json"
+expect report_is_loops "--report .*g2_loops_copy.json. is an input of this command" -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops_copy.json" --tol 0 --report "$tmp/g2_loops_copy.json"
 if cmp -s "$tmp/g2_loops.json" "$tmp/g2_loops_copy.json"; then pass=$((pass + 1)); else
   echo "FAIL report_is_loops: the loops file was overwritten" >&2; fail=$((fail + 1)); fi
 # An output that cannot be written is a failure: the report says so, not ok true.
@@ -154,6 +154,49 @@ if "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops.json" --quiet --report "$
   pass=$((pass + 1))
 else
   echo "FAIL report_ok: no \"ok\": true in a successful run's report" >&2
+  fail=$((fail + 1))
+fi
+# Outputs are checked before the run: never the mesh or loops file read (however the path is
+# spelt), never a folder, in a folder that exists, one file per output; param writes only OBJ.
+cp "$tmp/g2.obj" "$tmp/g2_copy.obj"
+intact() {  # NAME: the input mesh is byte for byte what it was
+  if cmp -s "$tmp/g2.obj" "$tmp/g2_copy.obj"; then pass=$((pass + 1)); else
+    echo "FAIL $1: the input mesh was overwritten" >&2; fail=$((fail + 1)); cp "$tmp/g2_copy.obj" "$tmp/g2.obj"; fi
+}
+expect out_is_mesh "--out '.*/./g2.obj' is an input of this command; name another file" -- "$hqd" param "$tmp/g2.obj" --loops auto --out "$tmp/./g2.obj"
+intact out_is_mesh
+expect report_is_mesh "--report '.*/./g2.obj' is an input of this command" -- "$hqd" foliate "$tmp/g2.obj" --loops auto --report "$tmp/./g2.obj"
+intact report_is_mesh
+expect loops_out_is_mesh "--out '.*/g2.obj' is an input of this command" -- "$hqd" loops "$tmp/g2.obj" --out "$tmp/g2.obj"
+intact loops_out_is_mesh
+expect out_is_loops "--report '.*/g2_loops.json' is an input of this command" -- "$hqd" param "$tmp/g2.obj" --loops "$tmp/g2_loops.json" --out "$tmp/x.obj" --report "$tmp/g2_loops.json"
+expect param_out_ply "param writes an OBJ file: --out must end in .obj, got '.*/x.ply'" -- "$hqd" param "$tmp/g2.obj" --loops auto --out "$tmp/x.ply"
+expect out_no_folder "cannot write '.*/no/such/x.obj': there is no folder '.*/no/such'" -- "$hqd" param "$tmp/g2.obj" --loops auto --out "$tmp/no/such/x.obj"
+mkdir -p "$tmp/folder.obj"
+expect out_is_folder "--out '.*/folder.obj' is a folder, not a file" -- "$hqd" param "$tmp/g2.obj" --loops auto --out "$tmp/folder.obj"
+expect mesh_is_folder "'.*/folder.obj' is a folder, not a mesh file" -- "$hqd" info "$tmp/folder.obj"
+expect outputs_same "--uv-svg and --out name the same file" -- "$hqd" param "$tmp/g2.obj" --loops auto --out "$tmp/x.obj" --uv-svg "$tmp/x.obj"
+# A loop's keys are "vertices", "weight" and "name": a misspelt weight is not silently 1.
+sed 's/"weight"/"wieght"/' "$tmp/g2_loops.json" >"$tmp/misspelt.json"
+expect misspelt_key 'loop 0: unknown key "wieght"' -- "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/misspelt.json"
+# A polyline that repeats its first vertex at the end is the same loop; a short run that works
+# leaves nothing on stderr (no progress line in a log).
+/usr/bin/env python3 - "$tmp/g2_loops.json" "$tmp/closed.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["loops"][0]["vertices"].append(d["loops"][0]["vertices"][0])
+d["loops"][0]["name"] = "first"
+json.dump(d, open(sys.argv[2], "w"))
+PY
+"$hqd" foliate "$tmp/g2.obj" --loops "$tmp/g2_loops.json" --quiet --foliation-out "$tmp/open_f.json" >/dev/null 2>&1
+if "$hqd" param "$tmp/g2.obj" --loops "$tmp/closed.json" --out "$tmp/closed.obj" >/dev/null 2>"$tmp/closed_err" &&
+   [ ! -s "$tmp/closed_err" ] &&
+   "$hqd" foliate "$tmp/g2.obj" --loops "$tmp/closed.json" --quiet --foliation-out "$tmp/closed_f.json" >/dev/null 2>&1 &&
+   cmp -s "$tmp/open_f.json" "$tmp/closed_f.json"; then
+  pass=$((pass + 1))
+else
+  echo "FAIL closed_polyline: exit or stderr or foliation differs:" >&2
+  cat "$tmp/closed_err" >&2
   fail=$((fail + 1))
 fi
 for m in spot_3k.off bunny_3k.off; do

@@ -115,7 +115,7 @@ TEST(Loops, GenusTwoSetsCrossingHomotopicAndTooMany) {
       if (!error_of([&] { validate_loops(c, 2, {{cand[i], 1.0}, {cand[j], 1.0}}); }).empty()) continue;
       EXPECT_EQ(error_of([&] { validate_loops(c, 2, {{cand[i], 3.0}, {cand[j], 3.1e-6}}); }), "");
       EXPECT_EQ(error_of([&] { validate_loops(c, 2, {{cand[i], 3.0}, {cand[j], 2.9e-6}}); }),
-                "loop 1: weight 2.9e-06 is less than 1e-06 of the largest weight (3)");
+                "loop 1: weight 2.9e-06 is below 1e-06 of the largest weight (3); keep the weights within a factor of 1000000");
       return;
     }
   FAIL() << "no admissible pair";
