@@ -80,7 +80,52 @@ def parse_args(argv):
     args = p.parse_args(argv)
     if args.out and os.path.splitext(args.out)[1].lower() not in (".blend", ".obj"):
         raise Failure("--out must end in .blend or .obj: %s" % args.out)
+    check_numbers(args)
+    check_outputs(args, argv)
     return args
+
+
+def check_numbers(args):
+    """The options the operator would clamp without a word are refused instead (the panel's
+    fields have the same bounds)."""
+    if not (math.isfinite(args.tolerance) and 1e-12 <= args.tolerance <= 1e-2):
+        raise Failure("--tolerance must be a number from 1e-12 to 1e-2, got %r" % args.tolerance)
+    if args.max_moves < 0:
+        raise Failure("--max-moves must be 0 (the default cap) or more, got %d" % args.max_moves)
+    for name in ("width", "height"):
+        if not 4 <= getattr(args, name) <= 65536:
+            raise Failure("--%s must be from 4 to 65536 pixels, got %d" % (name, getattr(args, name)))
+    if args.samples < 1:
+        raise Failure("--samples must be 1 or more, got %d" % args.samples)
+    if not args.uv_name or len(args.uv_name.encode("utf-8")) > 63:
+        raise Failure("--uv-name must be 1 to 63 bytes long, got %r" % args.uv_name)
+
+
+def check_outputs(args, argv):
+    """Before the run, so a long solve does not end in a file it cannot write: every output in a
+    folder that exists, none a folder, none an input (the mesh or the .blend read), no two the
+    same file."""
+    inputs = [args.mesh] if args.mesh else []
+    inputs += [bpy.data.filepath] if bpy.data.filepath else []
+    seen = []
+    for option in ("out", "render", "summary"):
+        path = getattr(args, option)
+        if not path:
+            continue
+        real = os.path.realpath(path)
+        if os.path.isdir(real):
+            raise Failure("--%s %s is a folder, not a file" % (option, path))
+        folder = os.path.dirname(real)
+        if not os.path.isdir(folder):
+            raise Failure("cannot write %s: there is no folder %s" % (path, folder))
+        if not os.access(folder, os.W_OK):
+            raise Failure("cannot write %s: the folder %s is not writable" % (path, folder))
+        if any(os.path.realpath(i) == real for i in inputs):
+            raise Failure("--%s %s is an input of this run; name another file" % (option, path))
+        for other, other_real in seen:
+            if other_real == real:
+                raise Failure("--%s and --%s name the same file %s" % (option, other, path))
+        seen.append((option, real))
 
 
 # ------------------------------------------------------------------------------------------
@@ -142,6 +187,23 @@ def read_off(path):
     return verts, faces
 
 
+def check_faces(path, verts, faces):
+    """What Mesh.from_pydata needs and does not check (an index out of range crashes Blender):
+    three finite coordinates per vertex, faces of 3 or more distinct vertices in range."""
+    for i, v in enumerate(verts):
+        if len(v) != 3:
+            raise Failure("%s: the OFF data is truncated or malformed (vertex %d)" % (path, i))
+    n = len(verts)
+    for i, f in enumerate(faces):
+        if len(f) < 3:
+            raise Failure("%s: face %d has %d vertices (3 or more are needed)" % (path, i, len(f)))
+        for k in f:
+            if not 0 <= k < n:
+                raise Failure("%s: face %d refers to vertex %d, but the file has %d vertices" % (path, i, k, n))
+        if len(set(f)) != len(f):
+            raise Failure("%s: face %d uses a vertex twice" % (path, i))
+
+
 def import_mesh(path):
     """Imports a mesh file into a scene emptied first; returns the new mesh object."""
     if not os.path.isfile(path):
@@ -152,6 +214,7 @@ def import_mesh(path):
     before = set(bpy.data.objects)
     if ext == ".off":
         verts, faces = read_off(path)
+        check_faces(path, verts, faces)
         me = bpy.data.meshes.new(os.path.splitext(os.path.basename(path))[0])
         me.from_pydata(verts, [], faces)
         me.update()
@@ -348,6 +411,14 @@ def run(args):
             weights = [float(w) for w in args.weights.split(",")]
         except ValueError:
             raise Failure("--weights must be numbers separated by commas: %s" % args.weights) from None
+        # The list's field stops at its minimum without a word; a weight below it is refused.
+        smallest = obj.bl_rna.properties["hqd_loops"].fixed_type.properties["weight"].hard_min
+        for n, w in enumerate(weights):
+            if not (math.isfinite(w) and w > 0):
+                raise Failure("--weights: weight %d must be a positive number, got %s" % (n, w))
+            if w < smallest:
+                raise Failure("--weights: weight %d is %g, below the smallest the add-on stores (%g)"
+                              % (n, w, smallest))
         if bpy.ops.hqd.refresh_loops() != {'FINISHED'}:
             raise Failure("cannot read the loops for --weights")
         if len(weights) != len(obj.hqd_loops):

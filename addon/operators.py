@@ -413,13 +413,17 @@ def _summary(job, output):
     n_poles = len(output.pole_vertices)   # poles the diffusion left that are cone points of the map
     source = {"SELECTED": "selected", "SEAMS": "seams", "AUTO": "automatic"}[job.source]
     qc = uv.get("qc_mean")
-    message = "HQD: genus %s, %d loops (%s), %d zeros%s (index sum %d), qc mean %s, %s flipped, %.1f s" % (
-        mesh.get("genus", "?"), len(r.loops), source, int(sum(1 for i in r.zero_indices if int(i) < 0)),
+    n_zeros = int(sum(1 for i in r.zero_indices if int(i) < 0))
+    # Zeros inside faces are marked at a vertex of their face, so two can share one.
+    marked = len(output.zero_vertices)
+    message = "HQD: genus %s, %d loops (%s), %d zeros%s (index sum %d%s), qc mean %s, %s flipped, %.1f s" % (
+        mesh.get("genus", "?"), len(r.loops), source, n_zeros,
         " and %d pole%s" % (n_poles, "" if n_poles == 1 else "s") if n_poles else "", zero_index_sum,
+        "; %s marked at %d vertices" % (meshdata.ZEROS_GROUP, marked) if marked != n_zeros else "",
         "%.4g" % qc if isinstance(qc, (int, float)) else "?", uv.get("flipped_faces", "?"),
         job.seconds)
     return {"ok": True, "kind": "ok", "message": message, "genus": mesh.get("genus"),
-            "loops": len(r.loops), "loop_source": source, "zeros": int(sum(1 for i in r.zero_indices if int(i) < 0)),
+            "loops": len(r.loops), "loop_source": source, "zeros": n_zeros,
             "poles": n_poles,
             "pole_vertices": output.pole_vertices.tolist(),
             "zero_vertices": output.zero_vertices.tolist(), "index_sum": zero_index_sum,
@@ -481,6 +485,11 @@ class HQD_OT_select_automatic_loops(bpy.types.Operator):
             return {'CANCELLED'}
         tri = meshdata.triangulate(arrays)
         si = meshdata.SolverInput(arrays, tri)
+        # The search runs here, not on a worker: about a second at 50k vertices (10 s for a
+        # pants search that gets stuck), so the cursor says Blender is busy meanwhile.
+        window = context.window
+        if window is not None:
+            window.cursor_set('WAIT')
         try:
             # A pants search that gets stuck still selects what it found, to be completed by hand.
             found, shortfall = hqd.automatic_loops_or_fewer(si.vertices, si.triangles, mode=self.auto_mode)
@@ -492,6 +501,9 @@ class HQD_OT_select_automatic_loops(bpy.types.Operator):
         except meshdata.LoopError as ex:
             self.report({'ERROR'}, str(ex))
             return {'CANCELLED'}
+        finally:
+            if window is not None:
+                window.cursor_set('DEFAULT')
         if self.action == 'SELECT':
             _edge_select_mode(context)
         with _ObjectMode(context, obj):

@@ -23,7 +23,7 @@ class HQD_LoopItem(bpy.types.PropertyGroup):
     """One closed edge loop of the selection and its weight."""
     weight: FloatProperty(name="Weight", description="Weight of this loop (the width of its "
                           "strip in the parameterization); at least 1e-6 of the largest weight",
-                          default=1.0, min=1e-6, soft_max=10.0)
+                          default=1.0, min=1e-5, soft_max=10.0)
     length: IntProperty(name="Edges", description="Number of edges of the loop", default=0)
     key: StringProperty(name="Vertices", description="The loop's vertex cycle, in canonical form")
 

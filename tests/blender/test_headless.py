@@ -6,7 +6,9 @@
 #   FILE.blend --object NAME --loops seams --out OUT.blend: the saved file has the UV map, the
 #     zeros group, the foliation attribute, and its seams untouched;
 #   a genus-0 mesh, a bad --out and a usage error: exit 2 with one "error: ..." line; the
-#     --summary says ok false with that line's message, and never overwrites the input mesh.
+#     --summary says ok false with that line's message, and never overwrites the input mesh;
+#   options the operator would clamp, outputs that cannot be written or name an input, and OFF
+#     faces out of range: refused before the run, exit 2, one error line.
 
 import json
 import os
@@ -195,9 +197,51 @@ def errors():
     assert rc == 2 and open(cube).read() == before, rc
 
 
+def refused_before_the_run():
+    """Options the operator would clamp, outputs that cannot be written or name an input, and
+    OFF faces Mesh.from_pydata would crash on: exit 2, one error line naming the problem."""
+    src = genus2_obj()
+    bad_off = os.path.join(tmp, "bad_index.off")
+    with open(bad_off, "w") as fh:
+        fh.write("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
+    neg_off = os.path.join(tmp, "neg_index.off")
+    with open(neg_off, "w") as fh:
+        fh.write("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n")
+    twice_off = os.path.join(tmp, "twice.off")
+    with open(twice_off, "w") as fh:
+        fh.write("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1\n")
+    with open(src) as fh:
+        before = fh.read()
+    cases = [
+        (("--mesh", bad_off), "face 0 refers to vertex 7, but the file has 3 vertices"),
+        (("--mesh", neg_off), "face 0 refers to vertex -1"),
+        (("--mesh", twice_off), "face 0 uses a vertex twice"),
+        (("--mesh", src, "--tolerance", "-1"), "--tolerance must be a number from 1e-12 to 1e-2"),
+        (("--mesh", src, "--tolerance", "1"), "--tolerance must be a number from 1e-12 to 1e-2"),
+        (("--mesh", src, "--max-moves", "-3"), "--max-moves must be 0"),
+        (("--mesh", src, "--width", "0"), "--width must be from 4"),
+        (("--mesh", src, "--uv-name", "x" * 64), "--uv-name must be 1 to 63 bytes"),
+        (("--mesh", src, "--weights", "1,0"), "--weights: weight 1 must be a positive number"),
+        (("--mesh", src, "--weights", "1,1e-7"), "--weights: weight 1 is 1e-07, below the smallest"),
+        (("--mesh", src, "--out", os.path.join(tmp, "no", "such", "x.obj")), "there is no folder"),
+        (("--mesh", src, "--render", os.path.join(tmp, "no", "such", "x.png")), "there is no folder"),
+        (("--mesh", src, "--out", tmp), "--out must end in"),
+        (("--mesh", src, "--out", os.path.join(tmp, ".", "genus2.obj")), "is an input of this run"),
+        (("--mesh", src, "--out", os.path.join(tmp, "a.obj"), "--summary", os.path.join(tmp, "a.obj")),
+         "--summary and --out name the same file"),
+    ]
+    for args, expected in cases:
+        rc, so, se = headless(*args)
+        err = [l for l in se.splitlines() if l.startswith("error: ")]
+        assert rc == 2 and len(err) == 1 and expected in err[0], (args, rc, se[-1500:])
+    with open(src) as fh:
+        assert fh.read() == before, "the input mesh was overwritten"
+
+
 checks.run("--mesh OBJ --out OBJ --render PNG", obj_round_trip)
 checks.run("--mesh OFF", off_input)
 checks.run(".blend --loops seams --out .blend", blend_with_seams)
 checks.run("hidden object", hidden_object)
 checks.run("errors: genus 0, bad --out", errors)
+checks.run("refused before the run: bad options, outputs, OFF faces", refused_before_the_run)
 checks.finish()
