@@ -38,7 +38,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E chdir ${HQD_ADDON_STAGE} ${CMAKE_COMMAND} -E tar cf ${HQD_ADDON_ZIP} --format=zip hqd_uv
   DEPENDS ${HQD_ADDON_SOURCE_PATHS} ${HQD_ADDON_MANIFEST} $<TARGET_FILE:hqd_python> $<TARGET_FILE:hqd_c>
           ${CMAKE_CURRENT_SOURCE_DIR}/bundle_libs.cmake
-          ${HQD_PYTHON_PACKAGE}/__init__.py ${HQD_PYTHON_PACKAGE}/_cnative.py
+          ${HQD_PYTHON_PACKAGE}/__init__.py ${HQD_PYTHON_PACKAGE}/_args.py ${HQD_PYTHON_PACKAGE}/_cnative.py
   COMMENT "Assembling the Blender add-on: build/addon/hqd_uv and build/hqd_uv.zip"
   VERBATIM)
 add_custom_target(hqd_addon ALL DEPENDS ${HQD_ADDON_ZIP})

@@ -42,7 +42,7 @@ target_compile_options(hqd_c PRIVATE -Wall -Wextra)
 target_link_options(hqd_c PRIVATE "LINKER:--disable-new-dtags" "LINKER:--exclude-libs,ALL")
 
 # The pure-Python part of the package, copied next to the module.
-set(HQD_PY_SOURCES hqd/__init__.py hqd/_cnative.py)
+set(HQD_PY_SOURCES hqd/__init__.py hqd/_args.py hqd/_cnative.py)
 foreach(f ${HQD_PY_SOURCES})
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/python/${f}
                      COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/${f} ${CMAKE_BINARY_DIR}/python/${f}

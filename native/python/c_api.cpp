@@ -134,12 +134,14 @@ int hqd_parameterize(const double* vertices, long long n_vertices, const long lo
                      const char* options_json, hqd_progress_fn progress, void* user, hqd_result** out, char** error) {
   return guarded(out, error, [&](hqd_result& res) {
     const hqd::MeshSoup soup = soup_of_arrays(vertices, n_vertices, triangles, n_triangles);
-    if ((n_loops > 0 && (!loop_sizes || !loop_vertices)) || (n_weights > 0 && !weights) || (n_uncut > 0 && !uncut_edges))
+    // No vertex array is needed where every loop is empty (the loops' check then names them).
+    if ((n_loops > 0 && !loop_sizes) || (n_weights > 0 && !weights) || (n_uncut > 0 && !uncut_edges))
       throw hqd::InvalidInput("missing arrays");
     if (n_uncut < 0) throw hqd::InvalidInput("negative array sizes");
     std::vector<std::vector<long long>> loops;
     for (long long i = 0, at = 0; i < n_loops; ++i) {
       if (loop_sizes[i] < 0) throw hqd::InvalidInput("loop " + std::to_string(i) + " has a negative size");
+      if (loop_sizes[i] > 0 && !loop_vertices) throw hqd::InvalidInput("missing arrays");
       loops.emplace_back(loop_vertices + at, loop_vertices + at + loop_sizes[i]);
       at += loop_sizes[i];
     }

@@ -642,8 +642,10 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   r.stages[0].moves = moves;
   r.stages[0].seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   r.stages[0].energy = dirichlet_energy(alpha, F0);
-  if (!opts.pole_free_start) {
-    wo.max_moves = std::max<long long>(1, cap - moves);
+  // Nothing more once the cap is reached: it bounds the moves in all (a budget of 1 here made
+  // the count one more than the cap).
+  if (!opts.pole_free_start && moves < cap) {
+    wo.max_moves = cap - moves;
     DiffusionResult w = detail::whitehead_stages(c, alpha, std::move(F0), weight_max, wo, 2, 2, &visited);
     F0 = std::move(w.values);
     moves += w.moves;
@@ -652,7 +654,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
   }
   bool stage2_poles = (opts.fast.escape_stage2_poles || opts.fast.stop_at_stage2_poles) &&
                       !classify(c, F0, tau).poles.empty();
-  if (stage2_poles && opts.fast.escape_stage2_poles && !opts.pole_free_start) {
+  if (stage2_poles && opts.fast.escape_stage2_poles && !opts.pole_free_start && moves < cap) {
     const PoleEscapeResult e = escape_poles(c, alpha, F0, tau);
     r.escaped_poles = e.escaped;
     moves += e.moves;  // counted with stage 3's

@@ -111,6 +111,11 @@ void validate_loops(const Connectivity& c, int genus, const std::vector<Loop>& l
       std::snprintf(buf, sizeof buf, ": weight must be positive (got %g)", L.weight);
       throw InvalidInput(loop_name(i) + buf);
     }
+    if (L.weight > kMaxWeightScale || L.weight < 1.0 / kMaxWeightScale) {
+      std::snprintf(buf, sizeof buf, ": weight %.9g is outside [%g, %g]; the map depends only on the weights' ratios, so scale them",
+                    L.weight, 1.0 / kMaxWeightScale, kMaxWeightScale);
+      throw InvalidInput(loop_name(i) + buf);
+    }
     if (L.weight < kMinWeightRatio * wmax) {
       std::snprintf(buf, sizeof buf, ": weight %.9g is below %g of the largest weight (%.9g); keep the weights within a factor of %.0f",
                     L.weight, kMinWeightRatio, wmax, 1.0 / kMinWeightRatio);

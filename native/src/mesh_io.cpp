@@ -13,6 +13,7 @@
 #include <cstring>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cctype>
 #include <filesystem>
@@ -687,9 +688,26 @@ void validate_soup(const MeshSoup& soup) {
       if (i < 0 || i >= nv)
         throw InvalidInput("triangle " + std::to_string(f) + " refers to vertex " + std::to_string(i) + ", but there are " +
                            std::to_string(nv) + " vertices");
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   for (size_t v = 0; v < soup.points.size(); ++v)
-    for (double x : soup.points[v])
+    for (int k = 0; k < 3; ++k) {
+      const double x = soup.points[v][k];
       if (!std::isfinite(x)) throw InvalidInput("vertex " + std::to_string(v) + " has a non-finite coordinate");
+      lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+    }
+  // Squared lengths and areas leave double's range beyond these (coordinates of 1e150 read as
+  // degenerate faces); the map does not depend on the mesh's size.
+  double reach = 0.0, span = 0.0;
+  for (int k = 0; k < 3; ++k) reach = std::max({reach, std::abs(lo[k]), std::abs(hi[k])}), span = std::max(span, hi[k] - lo[k]);
+  char buf[200];
+  if (reach > 1e100) {
+    std::snprintf(buf, sizeof buf, "the mesh's coordinates reach %.3g; scale it below 1e100 (the map does not depend on its size)", reach);
+    throw InvalidInput(buf);
+  }
+  if (span > 0.0 && span < 1e-100) {
+    std::snprintf(buf, sizeof buf, "the mesh spans only %.3g; scale it above 1e-100 (the map does not depend on its size)", span);
+    throw InvalidInput(buf);
+  }
 }
 
 LoadedMesh load_mesh(const MeshSoup& soup) {

@@ -39,7 +39,7 @@ def zip_layout():
                  "preview.py", "headless.py", "blender_manifest.toml", "hqd/__init__.py"):
         assert "hqd_uv/" + need in files, need
     assert any(n.startswith("hqd_uv/hqd/_native") and n.endswith(".so") for n in files)
-    assert "hqd_uv/hqd/libhqd_c.so" in files and "hqd_uv/hqd/_cnative.py" in files
+    assert "hqd_uv/hqd/libhqd_c.so" in files and "hqd_uv/hqd/_cnative.py" in files and "hqd_uv/hqd/_args.py" in files
     assert not any("__pycache__" in n or n.endswith(".pyc") for n in names)
     # Blender 4.2's rule: the manifest at the root, or in exactly one top-level folder.
     manifests = [n for n in files if n.endswith("/blender_manifest.toml") and n.count("/") == 1]

@@ -174,7 +174,7 @@ def test_auto_loops_by_name_as_on_the_command_line():
         hqd.parameterize(V, F, "automatic")
     with pytest.raises(hqd.InvalidInput, match="loop mode"):
         hqd.parameterize(V, F, "auto:best")
-    with pytest.raises(hqd.InvalidInput, match="integer vertex indices"):
+    with pytest.raises(TypeError, match="loop 0: vertex must be an integer, got str"):
         hqd.parameterize(V, F, [["a", "b", "c"]])
 
 
@@ -194,6 +194,10 @@ def test_weights_scale_the_foliation():
     (lambda: (np.zeros((3, 3)), [[0, 1, 7]]), hqd.InvalidInput, "refers to vertex 7"),
     (lambda: (np.array([[0, 0, 0], [1, 0, 0], [np.nan, 1, 0]]), [[0, 1, 2]]), hqd.InvalidInput, "non-finite"),
     (lambda: closed_octahedron(), hqd.TopologyError, "genus 0"),
+    (lambda: (hqd.generate_surface(2, 8)[0] * 1e150, hqd.generate_surface(2, 8)[1]), hqd.InvalidInput,
+     "the mesh's coordinates reach 2.27e+150; scale it below 1e100"),
+    (lambda: (hqd.generate_surface(2, 8)[0] * 1e-150, hqd.generate_surface(2, 8)[1]), hqd.InvalidInput,
+     "the mesh spans only 4.55e-150; scale it above 1e-100"),
     (lambda: (closed_octahedron()[0], closed_octahedron()[1][:-1]), hqd.TopologyError, "open"),
 ])
 def test_bad_meshes_raise_named_errors(make, kind, words):
@@ -225,6 +229,50 @@ def test_bad_loops_raise_named_errors(genus2):
         hqd.parameterize(V, F, loops, triangulation="nope")
     with pytest.raises(hqd.InvalidInput, match="poles must be 'cones' or 'error'"):
         hqd.parameterize(V, F, loops, poles="keep")
+
+
+def test_arguments_are_checked_not_coerced(genus2):
+    """Each wrong argument is one line naming it; no value is changed silently (a vertex 0.9
+    used to become vertex 0, a move cap 2999.9 became 2999)."""
+    V, F, loops = genus2
+    bad = [
+        (dict(loops=[[v + 0.9 for v in loops[0]]]), TypeError, "loop 0: vertex must be an integer, got"),
+        (dict(loops=[[True] + loops[0][1:]]), TypeError, "loop 0: vertex must be an integer, got bool"),
+        (dict(loops=[[2 ** 63] + loops[0][1:]]), TypeError, "loop 0: vertex = 9223372036854775808 does not fit in 32 bits"),
+        (dict(loops=[5]), TypeError, "loop 0 must be a sequence, got int"),
+        (dict(loops=loops, weights=["a", 1.0]), TypeError, "weight 0 must be a number, got str"),
+        (dict(loops=loops[:1], weights=1.0), TypeError, "weights must be a sequence, got float"),
+        (dict(loops=loops[:1], weights=[1e300]), hqd.InvalidInput, "loop 0: weight 1e+300 is outside"),
+        (dict(uncut_edges=[[0, 1, 2]]), hqd.InvalidInput, "uncut_edges must be vertex pairs, (K, 2); uncut edge 0 has 3"),
+        (dict(uncut_edges=[[0.7, 1.2]]), TypeError, "uncut edge 0: vertex must be an integer, got 0.7"),
+        (dict(uncut_edges=5), TypeError, "uncut_edges must be a sequence, got int"),
+        (dict(max_moves=2999.9), TypeError, "max_moves must be an integer, got float"),
+        (dict(tolerance="1e-7"), TypeError, "tolerance must be a number, got str"),
+        (dict(auto_mode=None), TypeError, "auto_mode must be a str, got NoneType"),
+        (dict(progress=3), TypeError, "progress must be callable, got int"),
+    ]
+    for kwargs, kind, words in bad:
+        with pytest.raises(kind) as e:
+            hqd.parameterize(V, F, **kwargs)
+        assert words in str(e.value) and "\n" not in str(e.value), (kwargs, str(e.value)[:300])
+    with pytest.raises(TypeError, match="mode must be a str"):
+        hqd.automatic_loops(V, F, None)
+    # Integral floats (a float array's 5.0) are the same vertices.
+    as_floats = hqd.parameterize(V, F, [np.asarray(c, dtype=np.float64) for c in loops], tolerance=1e-6)
+    assert as_floats.loops == hqd.parameterize(V, F, loops, tolerance=1e-6).loops
+
+
+def test_the_move_cap_bounds_the_moves_in_all(genus2):
+    V, F, loops = genus2
+    for cap in (1, 100, 500):
+        with pytest.raises(hqd.SolverError, match=r"stopped at the move cap \(%d moves" % cap):
+            hqd.parameterize(V, F, loops, max_moves=cap, coarse_to_fine="off")
+
+
+def test_a_result_prints_as_a_summary(genus2_result):
+    text = repr(genus2_result)
+    assert text.startswith("hqd.Result(") and "\n" not in text and len(text) < 200, text
+    assert "zeros of index sum -4" in text
 
 
 def test_poles_error_is_passed_through_and_changes_nothing_without_poles(genus2, genus2_result):
@@ -414,6 +462,7 @@ def test_both_bindings_give_the_same_result(genus2):
     # The same errors, with the same messages.
     for call in (lambda m: m.parameterize(V[:, :2], F, **args),
                  lambda m: m.parameterize(V, F, [[0, 1, 2]], [1.0, 2.0], **args),
+                 lambda m: m.parameterize(V, F, [[]], None, **args),
                  lambda m: m.parameterize(V, F, loops, **dict(args, solver="quick")),
                  lambda m: m.parameterize(V, F, loops, **dict(args, tolerance=float("inf"))),
                  lambda m: m.parameterize(V, F, loops, **dict(args, tolerance=float("nan"))),
@@ -447,7 +496,7 @@ def test_a_package_that_cannot_load_says_why(tmp_path):
     src = os.path.dirname(hqd.__file__)
     dst = tmp_path / "hqd"
     dst.mkdir()
-    for name in ("__init__.py", "_cnative.py"):
+    for name in ("__init__.py", "_args.py", "_cnative.py"):
         shutil.copy(os.path.join(src, name), dst / name)
     (dst / "libhqd_c.so").write_bytes(b"not a library")
     code = ("import sys; sys.path.insert(0, %r)\n"

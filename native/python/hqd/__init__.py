@@ -28,6 +28,8 @@ import numpy as np
 
 import os
 
+from . import _args
+
 # The compiled module fits the CPython it was built for (3.11, as Blender 4.2 to 5.0); on any
 # other (Blender 5.1+: 3.13) the same library is called through its C ABI with ctypes.
 # HQD_BACKEND=ctypes forces that path (the tests run the suite both ways).
@@ -74,6 +76,14 @@ class Result:
     automatic_loops: bool        # the loops were found automatically
     report: dict = field(repr=False)  # the same report as `hqd param --report` (less its "ok")
     warnings: List[str] = field(default_factory=list)
+
+    def __repr__(self):  # a summary for logs, not the arrays
+        uv = self.report.get("uv", {}) if isinstance(self.report, dict) else {}
+        qc = uv.get("qc_mean")
+        return "hqd.Result(%d faces, %d %sloops, %d zeros of index sum %d, qc_mean %s, %d seam edges, %d warnings)" % (
+            len(self.corner_uv), len(self.loops), "automatic " if self.automatic_loops else "",
+            int((np.asarray(self.zero_indices) < 0).sum()), int(np.asarray(self.zero_indices).sum()),
+            "%.4g" % qc if isinstance(qc, (int, float)) else "?", len(self.seam_edges), len(self.warnings))
 
 
 def parameterize(
@@ -130,21 +140,38 @@ def parameterize(
             raise InvalidInput(f"loops must be vertex cycles, None, or 'auto[:MODE]', got '{loops}'")
         auto_mode = loops[5:] if loops.startswith("auto:") else auto_mode
         loops = None
+    # Checked here for both backends: one line naming the argument, never a value changed.
     if loops is not None:
-        try:
-            loops = [[int(v) for v in loop] for loop in loops]
-        except (TypeError, ValueError):
-            raise InvalidInput("loops must be sequences of integer vertex indices") from None
+        loops = [[_args.index("loop %d: vertex" % i, v) for v in _args.sequence("loop %d" % i, loop)]
+                 for i, loop in enumerate(_args.sequence("loops", loops))]
         if not loops:
             loops = None
     if weights is not None:
-        weights = [float(w) for w in weights]
-    if uncut_edges is not None:
-        uncut_edges = [(int(a), int(b)) for a, b in np.asarray(uncut_edges, dtype=np.int64).reshape(-1, 2)]
+        weights = [_args.number("weight %d" % i, w) for i, w in enumerate(_args.sequence("weights", weights))]
+    if isinstance(uncut_edges, np.ndarray) and uncut_edges.ndim == 2 and uncut_edges.shape[1] == 2 and \
+            np.issubdtype(uncut_edges.dtype, np.integer):  # the add-on's: checked as a whole
+        if len(uncut_edges) and not (uncut_edges.min() >= -2**31 and uncut_edges.max() < 2**31):
+            raise TypeError("uncut_edges: a vertex does not fit in 32 bits")
+        uncut_edges = [tuple(p) for p in uncut_edges.astype(np.int64).tolist()]
+    elif uncut_edges is not None:
+        pairs = [_args.sequence("uncut edge %d" % i, e) for i, e in enumerate(_args.sequence("uncut_edges", uncut_edges))]
+        if any(len(p) != 2 for p in pairs):
+            raise InvalidInput("uncut_edges must be vertex pairs, (K, 2); uncut edge %d has %d vertices"
+                               % next((i, len(p)) for i, p in enumerate(pairs) if len(p) != 2))
+        uncut_edges = [(_args.index("uncut edge %d: vertex" % i, a), _args.index("uncut edge %d: vertex" % i, b))
+                       for i, (a, b) in enumerate(pairs)]
+    tolerance = _args.number("tolerance", tolerance)
+    max_moves = _args.integer("max_moves", max_moves, 64)
+    for name, value in (("auto_mode", auto_mode), ("v_method", v_method), ("diffusion", diffusion),
+                        ("triangulation", triangulation), ("solver", solver), ("poles", poles),
+                        ("coarse_to_fine", coarse_to_fine)):
+        _args.string(name, value)
+    if progress is not None and not callable(progress):
+        raise TypeError("progress must be callable, got %s" % type(progress).__name__)
     d = _native.parameterize(
         vertices, triangles, loops, weights,
-        auto_mode=auto_mode, v_method=v_method, diffusion=diffusion, tolerance=float(tolerance),
-        max_moves=int(max_moves), uncut_edges=uncut_edges, triangulation=triangulation, solver=solver,
+        auto_mode=auto_mode, v_method=v_method, diffusion=diffusion, tolerance=tolerance,
+        max_moves=max_moves, uncut_edges=uncut_edges, triangulation=triangulation, solver=solver,
         poles=poles, coarse_to_fine=coarse_to_fine, progress=progress,
     )
     return Result(
@@ -165,7 +192,7 @@ def parameterize(
 
 def automatic_loops(vertices, triangles, mode: str = "handles") -> List[List[int]]:
     """An admissible loop system found automatically ("handles", "tunnels" or "pants"), as vertex cycles."""
-    cycles, _ = _native.automatic_loops(vertices, triangles, mode, False)
+    cycles, _ = _native.automatic_loops(vertices, triangles, _args.string("mode", mode), False)
     return [list(c) for c in cycles]
 
 
@@ -173,7 +200,7 @@ def automatic_loops_or_fewer(vertices, triangles, mode: str = "handles") -> Tupl
     """automatic_loops, except that where the pants search gets stuck (loops too crowded for a
     splitting loop to pass) it returns the admissible loops found so far, fewer than 3g - 3, and a
     warning saying so; the warning is "" when the system is complete."""
-    cycles, shortfall = _native.automatic_loops(vertices, triangles, mode, True)
+    cycles, shortfall = _native.automatic_loops(vertices, triangles, _args.string("mode", mode), True)
     return [list(c) for c in cycles], shortfall
 
 

@@ -15,6 +15,8 @@ import threading
 
 import numpy as np
 
+from . import _args
+
 __all__ = ["Error", "InvalidInput", "TopologyError", "SolverError", "Cancelled",
            "parameterize", "automatic_loops", "check_mesh", "generate_surface", "make_torus"]
 
@@ -153,24 +155,7 @@ def _pointer(a):
 
 
 # Argument types as _native (pybind11) takes them: TypeError otherwise, never a silent change.
-def _int(name, x, bits=32):
-    if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
-        raise TypeError("%s must be an integer, got %s" % (name, type(x).__name__))
-    if not -(1 << (bits - 1)) <= int(x) < (1 << (bits - 1)):
-        raise TypeError("%s = %d does not fit in %d bits" % (name, int(x), bits))
-    return int(x)
-
-
-def _float(name, x):
-    if isinstance(x, (str, bytes)) or not isinstance(x, (int, float, np.integer, np.floating)):
-        raise TypeError("%s must be a number, got %s" % (name, type(x).__name__))
-    return float(x)
-
-
-def _str(name, x):
-    if not isinstance(x, str):
-        raise TypeError("%s must be a str, got %s" % (name, type(x).__name__))
-    return x
+_int, _float, _str = _args.integer, _args.number, _args.string
 
 
 class _Interrupt:
