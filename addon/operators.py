@@ -29,6 +29,12 @@ _STAGE_NAMES = {"loops": "finding loops", "coarse": "diffusion on the coarser me
                 "stage2": "diffusion, step 2 of 3", "stage3": "diffusion, step 3 of 3",
                 "natural coordinates": "natural coordinates", "starting": "starting"}
 
+def _stage_name(stage):
+    if stage.startswith("rerun "):  # the pole relief's second run, with lower loop weights
+        return "rerun with lower weights: " + _STAGE_NAMES.get(stage[len("rerun "):], stage[len("rerun "):])
+    return _STAGE_NAMES.get(stage, stage)
+
+
 _NAVIGATION_EVENTS = {'MIDDLEMOUSE', 'WHEELUPMOUSE', 'WHEELDOWNMOUSE', 'TRACKPADPAN',
                       'TRACKPADZOOM', 'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE', 'NDOF_MOTION'}
 
@@ -172,7 +178,9 @@ class Job:
         # Never backwards: the library starts stages again (the pole repair's passes rerun the
         # rounds; Auto redoes the diffusion on the input triangulation), the bar just waits.
         stage, fraction = self._state
-        lo, hi = _STAGE_SPAN.get(stage, (0.0, 1.0))
+        # A pole relief's rerun ("rerun stage1", ...) refills the same spans; the bar waits
+        # until it passes where the first run was.
+        lo, hi = _STAGE_SPAN.get(stage[len("rerun "):] if stage.startswith("rerun ") else stage, (0.0, 1.0))
         self._overall = max(self._overall, lo + (hi - lo) * min(max(fraction, 0.0), 1.0))
         return self._overall
 
@@ -334,7 +342,7 @@ class HQD_OT_parameterize(bpy.types.Operator):
                 context.window_manager.progress_update(job.overall())
                 if not job.cancel:
                     stage, fraction = job._state
-                    self._header("%s, %.0f%%" % (_STAGE_NAMES.get(stage, stage), 100.0 * fraction))
+                    self._header("%s, %.0f%%" % (_stage_name(stage), 100.0 * fraction))
                 return {'RUNNING_MODAL'}
             self._thread.join()
             self._cleanup(context)

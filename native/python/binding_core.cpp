@@ -57,9 +57,7 @@ ParameterizeOptions parameterize_options(const ParameterizeArgs& a, size_t n_ver
   if (a.diffusion == "three-step") o.foliate.diffusion.method = DiffusionMethod::ThreeStep;
   else if (a.diffusion == "gtp") o.foliate.diffusion.method = DiffusionMethod::Gtp;
   else throw InvalidInput("diffusion must be 'three-step' or 'gtp', got '" + a.diffusion + "'");
-  if (!(a.tolerance > 0.0 && std::isfinite(a.tolerance))) throw InvalidInput("tolerance must be positive and finite");
-  o.foliate.diffusion.tolerance = a.tolerance;
-  if (a.max_moves < 0) throw InvalidInput("max_moves must be >= 0 (0: the default cap)");
+  o.foliate.diffusion.tolerance = a.tolerance;  // checked by the library (check_diffusion_options)
   o.foliate.diffusion.max_moves = a.max_moves;
   if (a.solver == "fast") o.foliate.diffusion.solver = DiffusionSolver::Fast;
   else if (a.solver == "whitehead") o.foliate.diffusion.solver = DiffusionSolver::Whitehead;
@@ -85,24 +83,6 @@ ParameterizeOptions parameterize_options(const ParameterizeArgs& a, size_t n_ver
   return o;
 }
 
-namespace {
-
-// The library's corner i of face f is conn.face_vertices[f][i], which may be a rotation of the
-// caller's triangle; return corners in the caller's order.
-CornerUvs in_input_order(const MeshSoup& soup, const Connectivity& c, const CornerUvs& uv) {
-  CornerUvs out(uv.size());
-  for (size_t f = 0; f < uv.size(); ++f)
-    for (int i = 0; i < 3; ++i) {
-      int k = 0;
-      while (k < 3 && c.face_vertices[f][k] != soup.triangles[f][i]) ++k;
-      if (k == 3) throw SolverError("face " + std::to_string(f) + " lost a corner");
-      out[f][i] = uv[f][k];
-    }
-  return out;
-}
-
-}  // namespace
-
 ParameterizeOutput run_parameterize(const MeshSoup& soup, const std::vector<Loop>& loops, const ParameterizeOptions& o) {
   validate_soup(soup);
   const LoadedMesh loaded = load_mesh(soup);
@@ -111,8 +91,8 @@ ParameterizeOutput run_parameterize(const MeshSoup& soup, const std::vector<Loop
   const ParameterizeResult& r = out.result;
   out.report_json = parameterize_report_json(loaded.mesh, r, o).dump();
   const auto& c = r.foliation.conn;
-  out.corner_uv = in_input_order(soup, c, r.coords.corner_uv);
-  out.corner_uv_unit = in_input_order(soup, c, normalized_uvs(r.coords.corner_uv));
+  out.corner_uv = corners_in_soup_order(soup, c, r.coords.corner_uv);
+  out.corner_uv_unit = corners_in_soup_order(soup, c, normalized_uvs(r.coords.corner_uv));
   for (int e : r.coords.seam_edges) out.seam_edges.push_back({c.edge_vertices[e][0], c.edge_vertices[e][1]});
   for (const auto& e : c.edge_vertices) out.edges.push_back({e[0], e[1]});
   return out;
@@ -135,11 +115,6 @@ FoundLoops run_automatic_loops(const MeshSoup& soup, const std::string& mode, bo
 std::string run_check_mesh(const MeshSoup& soup) {
   validate_soup(soup);
   return mesh_report_json(check_soup(soup)).dump();
-}
-
-void check_torus_args(int nu, int nv, double R, double r) {
-  if (nu < 3 || nv < 3) throw InvalidInput("make_torus needs nu, nv >= 3");
-  if (!(R > r && r > 0.0)) throw InvalidInput("make_torus needs R > r > 0");
 }
 
 }  // namespace hqd::binding

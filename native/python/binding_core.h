@@ -60,7 +60,4 @@ FoundLoops run_automatic_loops(const MeshSoup& soup, const std::string& mode, bo
 /// The mesh checks as JSON text.
 std::string run_check_mesh(const MeshSoup& soup);
 
-/// hqd.make_torus's argument checks.  \throw InvalidInput.
-void check_torus_args(int nu, int nv, double R, double r);
-
 }  // namespace hqd::binding

@@ -194,7 +194,6 @@ py::tuple generate_surface(int genus, int resolution) {
 }
 
 py::tuple make_torus(int nu, int nv, double R, double r) {
-  hqd::binding::check_torus_args(nu, nv, R, r);
   return mesh_arrays(hqd::make_torus(nu, nv, R, r));
 }
 

@@ -230,7 +230,6 @@ int hqd_generate_surface(int genus, int resolution, hqd_result** out, char** err
 
 int hqd_make_torus(int nu, int nv, double R, double r, hqd_result** out, char** error) {
   return guarded(out, error, [&](hqd_result& res) {
-    hqd::binding::check_torus_args(nu, nv, R, r);
     put_mesh(res, hqd::make_torus(nu, nv, R, r));
   });
 }

@@ -437,8 +437,14 @@ DiffusionResult whitehead_stages(const Connectivity& c, const std::vector<double
 
 }  // namespace detail
 
+void check_diffusion_options(const DiffusionOptions& opts) {
+  if (!(opts.tolerance > 0.0 && std::isfinite(opts.tolerance))) throw InvalidInput("tolerance must be positive and finite");
+  if (opts.max_moves < 0) throw InvalidInput("max_moves must be >= 0 (0: the default cap)");
+}
+
 DiffusionResult diffuse(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F0,
                         double weight_max, const DiffusionOptions& opts) {
+  check_diffusion_options(opts);
   if (!(weight_max > 0.0)) throw InvalidInput("the largest loop weight must be positive");
   if (!(opts.stage1_tolerance > 0.0)) throw InvalidInput("stage1_tolerance must be positive");
   if (F0.size() != static_cast<size_t>(c.n_edges) || alpha.size() != static_cast<size_t>(c.n_edges))

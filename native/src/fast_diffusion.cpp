@@ -242,8 +242,9 @@ class Stepper {
   }
 
  private:
-  // A vertex is free with exactly two tight corners and no zero spoke; its spokes from the
-  // first tight corner to the second get -1, the others +1.
+  // A vertex is free with exactly two prongs (tight corners between positive spokes, or isolated
+  // zero spokes, the latter only with zero_spokes_); its spokes from the first prong to the
+  // second get -1, the others +1.
   int mark_free(const std::vector<double>& F) {
     int count = 0;
     std::vector<char> tight, zero;

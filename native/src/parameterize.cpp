@@ -24,6 +24,7 @@ void announce(const ParameterizeOptions& o, const std::string& stage, double fra
 
 ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
                                 const ParameterizeOptions& opts) {
+  check_diffusion_options(opts.foliate.diffusion);  // before the loop search
   const auto t0 = std::chrono::steady_clock::now();
   ParameterizeResult r;
   r.mesh_report = report;

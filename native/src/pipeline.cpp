@@ -406,8 +406,17 @@ std::string weight_text(double w) {
 
 FoliateResult foliate_with_pole_relief(const TriMesh& mesh, const MeshReport& report, std::vector<Loop>& loops,
                                        const FoliateOptions& opts, const PoleRelief& relief) {
+  if (relief.rounds > 0 && !(relief.factor > 0.0 && relief.factor < 1.0))
+    throw InvalidInput("the pole relief's factor must be in (0, 1), got " + std::to_string(relief.factor));
   FoliateResult first = foliate(mesh, report, loops, opts);
-  if (relief.rounds <= 0 || !(relief.factor > 0.0 && relief.factor < 1.0)) return first;
+  if (relief.rounds <= 0) return first;
+  FoliateOptions rerun = opts;
+  if (opts.diffusion.progress)
+    rerun.diffusion.progress = [outer = opts.diffusion.progress](const Progress& p) {
+      Progress q = p;
+      q.stage = "rerun " + p.stage;
+      return outer(q);
+    };
   double seconds = first.seconds_total;
   std::vector<Loop> tried = loops;
   std::vector<char> lowered(loops.size(), 0);
@@ -433,7 +442,7 @@ FoliateResult foliate_with_pole_relief(const TriMesh& mesh, const MeshReport& re
       if (owner[p.id] >= 0) hit[owner[p.id]] = 1;
     for (size_t i = 0; i < tried.size(); ++i)
       if (hit[i]) tried[i].weight *= relief.factor, lowered[i] = 1;
-    last = foliate(mesh, report, tried, opts);
+    last = foliate(mesh, report, tried, rerun);
     seconds += last.seconds_total;
     ++reruns;
     if (!counted_singularities(last).poles.empty()) continue;
@@ -465,6 +474,7 @@ bool auto_keeps_clamped(const FoliateResult& intrinsic, const FoliateResult& cla
 
 FoliateResult foliate(const TriMesh& mesh, const MeshReport& report, const std::vector<Loop>& loops,
                       const FoliateOptions& opts) {
+  check_diffusion_options(opts.diffusion);
   CoarseStart cache;
   if (opts.triangulation == Triangulation::Auto) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -11,6 +11,18 @@
 
 namespace hqd {
 
+CornerUvs corners_in_soup_order(const MeshSoup& soup, const Connectivity& conn, const CornerUvs& uv) {
+  CornerUvs out(uv.size());
+  for (size_t f = 0; f < uv.size(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      int k = 0;
+      while (k < 3 && conn.face_vertices[f][k] != soup.triangles[f][i]) ++k;
+      if (k == 3) throw SolverError("face " + std::to_string(f) + " lost a corner");
+      out[f][i] = uv[f][k];
+    }
+  return out;
+}
+
 CornerUvs normalized_uvs(const CornerUvs& uv) {
   double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
   for (const auto& face : uv)

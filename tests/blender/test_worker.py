@@ -79,6 +79,11 @@ def runs_in_a_thread():
     top = job.overall()
     inner("stage1", 0.1)
     assert job.overall() == top, (job.overall(), top)
+    # The pole relief's rerun ("rerun stage3") fills the same spans (read as a stage of its
+    # own, the whole bar, it would reach 1.0 here), and the header says why.
+    inner("rerun stage3", 1.0)
+    assert job.overall() == top, (job.overall(), top)
+    assert addon.operators._stage_name("rerun stage3") == "rerun with lower weights: diffusion, step 3 of 3"
     assert job.exception is None, job.exception
     assert job.result is not None and job.result.corner_uv_unit.shape == (2 * len(obj.data.polygons), 3, 2)
     assert threads and threading.get_ident() not in threads, "progress came from the main thread"

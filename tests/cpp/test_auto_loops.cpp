@@ -237,7 +237,19 @@ TEST(AutoLoops, PoleReliefLowersTheLoopsNearestThePolesAndKeepsOnlyAPoleFreeReru
       nearest[best] = 1;
     }
     std::vector<Loop> relieved = loops;
-    const FoliateResult r = foliate_with_pole_relief(L.mesh, L.report, relieved, fo, PoleRelief{1, 0.25});
+    // With a progress callback (which changes no result: the kept branch compares with `plain`),
+    // the first run's stages come first, then the rerun's, named "rerun " + the stage.
+    std::vector<std::string> stages;
+    FoliateOptions fp = fo;
+    fp.diffusion.progress = [&stages](const Progress& p) {
+      stages.push_back(p.stage);
+      return true;
+    };
+    const FoliateResult r = foliate_with_pole_relief(L.mesh, L.report, relieved, fp, PoleRelief{1, 0.25});
+    const auto first_rerun = std::find_if(stages.begin(), stages.end(), [](const std::string& s) { return s.rfind("rerun ", 0) == 0; });
+    EXPECT_NE(first_rerun, stages.begin());
+    ASSERT_NE(first_rerun, stages.end());
+    for (auto it = first_rerun; it != stages.end(); ++it) EXPECT_EQ(it->rfind("rerun ", 0), 0u) << *it;
     ASSERT_EQ(relieved.size(), loops.size());
     ASSERT_FALSE(r.warnings.empty());
     for (size_t i = 0; i < loops.size(); ++i)  // the warning names the loops lowered, and only those

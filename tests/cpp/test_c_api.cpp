@@ -60,7 +60,7 @@ TEST(CApi, VersionAndBadArguments) {
   char* err = nullptr;
   auto [code, text] = failure(hqd_make_torus(2, 5, 1.0, 0.3, &r, &err), err);
   EXPECT_EQ(code, HQD_INVALID_INPUT);
-  EXPECT_EQ(text, "make_torus needs nu, nv >= 3");
+  EXPECT_EQ(text, "make_torus: nu 2 < 3");
   EXPECT_EQ(r, nullptr);
   // NULL arrays with sizes, a NULL result slot, a vertex out of range, unknown options.
   EXPECT_EQ(failure(hqd_check_mesh(nullptr, 3, nullptr, 1, &r, &err), err).first, HQD_INVALID_INPUT);

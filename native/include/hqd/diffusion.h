@@ -51,7 +51,7 @@ struct FastDiffusionOptions {
   long long sweep_moves = 0;      ///< stage 1: Whitehead moves per sweep between solves; 0: #V
   int max_sweeps = 100000;        ///< stage 1: sweeps before stage 2 starts regardless
   double warm_tolerance = 1e-2;   ///< Whitehead stage 3 runs to this relative step before the first solve
-  long long repair_moves = 0;     ///< Whitehead moves per repair round; 0: #V
+  long long repair_moves = 0;     ///< Whitehead moves per repair round; 0: max(1000, #V)
   int max_rounds = 200;           ///< solve + repair rounds before falling back to plain Whitehead moves
   int max_pin_rounds = 30;        ///< re-solves per round with the blocking vertices pinned
   int local_rounds = 3;           ///< rounds between two whole-mesh solves that solve only the vertices
@@ -98,7 +98,10 @@ struct FastDiffusionOptions {
 
 /// Reported to the progress callback; return false from it to cancel (throws Cancelled).
 struct Progress {
-  std::string stage;      ///< "stage1", "stage2", "stage3" (or "gtp")
+  /// "stage1", "stage2", "stage3" (or "gtp") from the diffusion; foliate() adds "coarse" (the
+  /// coarse start), foliate_with_pole_relief "rerun " + a stage (its second run), and
+  /// parameterize() "loops" (the automatic loop search) and "natural coordinates".
+  std::string stage;
   double fraction = 0.0;  ///< rough completion of the stage in [0, 1]
   long long moves = 0;    ///< moves so far, all stages
   double energy = 0.0;    ///< current Dirichlet energy
@@ -187,8 +190,14 @@ struct DiffusionResult {
   std::vector<int> elimination_order;
 };
 
+/// The options' own checks: tolerance finite and > 0, max_moves >= 0 (0: the default cap).
+/// diffuse() makes them, and foliate() and parameterize() before any work.
+/// \throw InvalidInput naming the option.
+void check_diffusion_options(const DiffusionOptions& opts);
+
 /// \pre F0 valid on every face, alpha > 0, weight_max > 0.
-/// \throw Cancelled if the progress callback returns false.
+/// \throw InvalidInput on bad options (check_diffusion_options) or sizes; Cancelled if the
+/// progress callback returns false.
 DiffusionResult diffuse(const Connectivity& c, const std::vector<double>& alpha, std::vector<double> F0,
                         double weight_max, const DiffusionOptions& opts = {});
 

@@ -80,7 +80,7 @@ DiffusionResult fast_diffuse(const Connectivity& c, const std::vector<double>& a
 /// local rounds of fast_diffuse).
 /// \pre F valid on every face, alpha > 0, tau as in diffusion.h (tight_tolerance * weight_max).
 struct FixedCombinatoricsStep {
-  int free_vertices = 0;    ///< vertices that moved (two tight corners, no zero spoke, not pinned)
+  int free_vertices = 0;    ///< vertices that moved (exactly two prongs, an isolated zero spoke counting as one; not pinned)
   int pinned = 0;           ///< free vertices pinned because they blocked the full step
   int solves = 0;           ///< factorizations
   bool taken = false;       ///< false: still blocked after max_pin_rounds, F unchanged

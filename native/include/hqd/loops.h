@@ -43,9 +43,11 @@ struct InitialFoliation {
   std::vector<PreparedLoop> loops;
 };
 
-/// Parses the loops file format `{"loops": [{"vertices": [...], "weight": 1.0}, ...]}`.
-/// \throw InvalidInput naming what is malformed.
+/// Parses the loops file format `{"loops": [{"vertices": [...], "weight": 1.0}, ...]}` (a loop
+/// may also have a "name"; any other key is refused; a closing vertex equal to the first is
+/// dropped).  \throw InvalidInput naming what is malformed.
 std::vector<Loop> parse_loops_json(const std::string& text);
+/// parse_loops_json of a file.  \throw InvalidInput if it cannot be opened or is malformed.
 std::vector<Loop> read_loops_file(const std::string& path);
 
 /// Smallest weight allowed, relative to the largest.  The diffusion resolves values to

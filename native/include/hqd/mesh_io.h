@@ -55,8 +55,10 @@ struct MeshReport {
 MeshSoup read_soup(const std::string& path);
 
 /// Checks a soup that did not come from a file (arrays from Python, generated data): at least
-/// one triangle, every index in range, every coordinate finite.
-/// \throw InvalidInput naming the first offending triangle or vertex.
+/// one triangle, every index in range, every coordinate finite, and the coordinates within
+/// [1e-100, 1e100] (their span above, their magnitude below; squared lengths leave double's
+/// range beyond).
+/// \throw InvalidInput naming the first offending triangle or vertex, or the range.
 void validate_soup(const MeshSoup& soup);
 
 /// Runs every check on a soup.  Never throws on bad geometry; it counts it.
@@ -76,6 +78,9 @@ struct LoadedMesh {
   TriMesh mesh;
   MeshReport report;
 };
+/// read_soup (from a file) or the soup as given, check_soup, require_parameterizable, build_mesh.
+/// \throw InvalidInput (unreadable file, degenerate faces, ...) or TopologyError (open,
+/// non-manifold, several components, genus 0), naming the problem.
 LoadedMesh load_mesh(const std::string& path);
 LoadedMesh load_mesh(const MeshSoup& soup);
 

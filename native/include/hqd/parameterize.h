@@ -7,7 +7,9 @@
 // In:  a triangle soup (or an already checked mesh) and loops; an empty loop list means
 //      "find them" with `auto_loops`.
 // Out: `ParameterizeResult`: the mesh checks, the loops used, the foliation, the UVs per corner
-//      of the input's triangles, the zeros and the report (report.h renders it as JSON).
+//      (face f's corner i is foliation.conn.face_vertices[f][i], a rotation of the input's
+//      triangle f: corners_in_soup_order, uv_output.h, gives the input's order), the zeros and
+//      the report (report.h renders it as JSON).
 // Errors are the library's (errors.h): InvalidInput / TopologyError for a bad mesh or loops
 // (the message names the problem), SolverError if the natural coordinates fail (or, with
 // PolePolicy::Error, the foliation keeps a pole), Cancelled if the progress callback returns false.

@@ -5,10 +5,12 @@
 // In:  a closed manifold mesh of genus >= 1 (see mesh_io.h) and an admissible set of loops.
 // Out: `FoliateResult`: the harmonic foliation, its zeros and poles, timings and warnings.
 // Weights.  `Triangulation::Clamp` diffuses on the input triangulation and raises
-// non-positive cotangent weights to `min_weight_ratio` times the mean absolute weight (counted
-// in the warnings); on a mesh far from Delaunay this breaks the energy's convexity.
+// non-positive cotangent weights to `min_weight_ratio` times the mean absolute weight (the
+// negative ones are counted in the warnings, FoliateResult::clamped_edges counts all); on a
+// mesh far from Delaunay the negative ones break the energy's convexity.
 // `Triangulation::IntrinsicDelaunay` diffuses on the intrinsic Delaunay triangulation
-// (intrinsic.h; paper Sec. 5.7), where every weight is non-negative: F(0) is built on the input
+// (intrinsic.h; paper Sec. 5.7), where every weight is non-negative except at edges whose flip
+// was refused (they are clamped the same way): F(0) is built on the input
 // (where the loops are edges), carried across the flips, diffused, and carried back with the
 // exact inverse flips, so the result lives on the input's edges while the energy and
 // `working_singularities` are the intrinsic ones.  Carried back onto a non-Delaunay input, a
@@ -40,8 +42,8 @@
 // reuses it).  `coarse_levels` reports it.
 // `Triangulation::Auto` (the default) is IntrinsicDelaunay; when its diffusion leaves poles it
 // is redone as Clamp, and the clamped run is returned if it has no pole, or if only its poles
-// can be cone points of the map (poles_can_be_cones; parameterize.h), else the intrinsic one,
-// the more conformal, with a warning.  Measured on the shared meshes (docs/algorithm-notes.md Sec. 7), the intrinsic
+// can be cone points of the map (poles_can_be_cones; parameterize.h) while the intrinsic run's
+// cannot (auto_keeps_clamped), else the intrinsic one, the more conformal, with a warning.  Measured on the shared meshes (docs/algorithm-notes.md Sec. 7), the intrinsic
 // triangulation is the more conformal wherever the input is far from Delaunay (genus3_7k
 // qc_mean 1.27 -> 1.06); on slivers (intrinsic weights down to 1e-5) its diffusion can stall
 // with poles where the clamped one does not.
@@ -137,9 +139,10 @@ bool poles_can_be_cones(const FoliateResult& r);
 
 /// `Triangulation::Auto`'s choice, once its intrinsic run has left poles and it has redone the
 /// diffusion on the input triangulation with clamped weights: whether the clamped run is kept.
-/// Yes if it leaves no pole, or if only its poles can be cone points (poles_can_be_cones);
-/// otherwise the intrinsic run, on positive weights and so the more conformal map, stays, even
-/// where the clamped one has fewer poles.
+/// Yes if it leaves no pole, or if only its poles can be cone points (poles_can_be_cones) while
+/// the intrinsic run's cannot; otherwise the intrinsic run, on positive weights and so the more
+/// conformal map, stays, even where the clamped one has fewer poles (wheel_28k's tunnels: both
+/// runs' poles can be cones, and the intrinsic one is kept).
 bool auto_keeps_clamped(const FoliateResult& intrinsic, const FoliateResult& clamped);
 
 /// Pole relief, for loops whose weights are the library's choice (automatic loops, weight 1
@@ -158,7 +161,9 @@ struct PoleRelief {
 /// updated to the weights it used, with a warning first in its list naming the loops lowered;
 /// if no round gives one, the first run, with `loops` unchanged.  A loop's nearest pole is
 /// counted in edges of the input mesh (ties: the lower loop index).  `seconds_total` counts
-/// every run made.
+/// every run made.  \throw InvalidInput if rounds > 0 and factor is not in (0, 1), and as foliate().
+/// A rerun reports its progress with its stages named "rerun " + the stage
+/// ("rerun stage3"), so a progress display can say why the stages start again.
 FoliateResult foliate_with_pole_relief(const TriMesh& mesh, const MeshReport& report, std::vector<Loop>& loops,
                                        const FoliateOptions& opts = {}, const PoleRelief& relief = {});
 

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "hqd/mesh.h"
+#include "hqd/mesh_io.h"
 
 #include <array>
 #include <string>
@@ -16,6 +17,11 @@
 namespace hqd {
 
 using CornerUvs = std::vector<std::array<std::array<double, 2>, 3>>;  ///< #F x 3 corners x (u, v)
+
+/// The corners of `uv` (face f's corner i is conn.face_vertices[f][i], which may be a rotation
+/// of the soup's triangle f) in the soup's own order: out[f][i] is the UV of soup.triangles[f][i].
+/// \pre conn built from the soup (same faces, in order).  \throw SolverError if a face's corners differ.
+CornerUvs corners_in_soup_order(const MeshSoup& soup, const Connectivity& conn, const CornerUvs& uv);
 
 /// Uniform scale and offset mapping the UV bounding box into [0,1]^2 with its aspect kept.
 /// \throw InvalidInput if a UV is not finite or the box is degenerate.
