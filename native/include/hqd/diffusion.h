@@ -22,6 +22,7 @@
 // foliation (tests/cpp/test_fast_diffusion.cpp; docs/benchmarks.md).
 #pragma once
 
+#include "hqd/foliation.h"
 #include "hqd/mesh.h"
 
 #include <functional>
@@ -122,7 +123,7 @@ struct DiffusionOptions {
   /// (docs/algorithm-notes.md Sec. 10).  Must be > 0.
   /// At the default tolerance nothing changes.
   double stage1_tolerance = 1e-7;
-  double tight_tolerance = 1e-12;   ///< tight-corner / zero test, relative to the largest weight
+  double tight_tolerance = kTightTolerance;  ///< tight-corner / zero test, relative to the largest weight
   long long max_moves = 0;          ///< 0: 20000 moves per vertex
   long long progress_every = 1 << 16;  ///< moves between progress calls
   /// ThreeStep only: in stages 1 and 3, a move that would turn a non-pole vertex (a neighbour
