@@ -69,7 +69,71 @@ const char* kUsage =
     "              [--diffusion three-step|gtp] [--tol T] [--max-moves N] [--solver fast|whitehead]\n"
     "              [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|subdivision|off] [--poles cones|error]\n"
     "              [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]\n"
-    "  (--tol T: finite, > 0, default 1e-7; --max-moves N: >= 1, 0 = default, 20000 per vertex)\n";
+    "  (--tol T: finite, > 0, default 1e-7; --max-moves N: 0, the default, means 20000 per vertex)\n"
+    "  hqd COMMAND --help: the command's options\n";
+
+// `hqd COMMAND --help`: the command's usage line and what its options do.
+const char* kRunOptionsHelp =
+    "  --loops LOOPS.json   the loops file: {\"loops\": [{\"vertices\": [...], \"weight\": w, \"name\": ...}]}\n"
+    "  --loops auto[:MODE]  loops found automatically, MODE handles (default), tunnels or pants; where a\n"
+    "                       converged run from them leaves poles, the nearest loops get a quarter of their\n"
+    "                       weight and the run is redone once\n"
+    "  --diffusion D        three-step (default, the paper's) or gtp (the baseline)\n"
+    "  --tol T              relative step tolerance of the diffusion, finite and > 0 (default 1e-7)\n"
+    "  --max-moves N        cap on the Whitehead moves in all; a run that reaches it stops unconverged\n"
+    "                       (0, the default: 20000 per vertex)\n"
+    "  --solver S           fast (default: sparse solves between rounds of moves) or whitehead (moves only)\n"
+    "  --triangulation T    auto (default: intrinsic Delaunay, the input's with clamped weights where that\n"
+    "                       does better), intrinsic or clamp\n"
+    "  --coarse-to-fine C   auto (default), subdivision (only a mesh that is a 1-to-4 split) or off (from F(0))\n"
+    "  --report R.json      the run's numbers (also written when the run fails)\n"
+    "  --quiet              no progress lines (the summary line and warnings stay)\n";
+
+std::string command_help(const std::string& cmd) {
+  if (cmd == "info")
+    return "usage: hqd info MESH\n"
+           "Prints the mesh's counts and checks as JSON: vertices, faces, edges, genus, components,\n"
+           "boundary_loops, non_manifold_edges/vertices, degenerate_faces, non_delaunay_edges.\n";
+  if (cmd == "generate")
+    return "usage: hqd generate --genus G [--resolution N] [--subdivide K] --out MESH.obj\n"
+           "A procedural closed surface of genus G.\n"
+           "  --genus G        1 to 10\n"
+           "  --resolution N   >= 4 (default 32), about N + 1 edges around a tube\n"
+           "  --subdivide K    0 to 4: split every triangle into four at its edge midpoints K times\n"
+           "  --out MESH.obj   the mesh file to write\n";
+  if (cmd == "loops")
+    return "usage: hqd loops MESH [--mode handles|tunnels|pants|greedy] [--count K] [--out LOOPS.json]\n"
+           "An admissible loop system, as a loops file (stdout without --out).\n"
+           "  --mode handles   g disjoint loops, one around each handle (default)\n"
+           "  --mode tunnels   g disjoint loops, the i-th crossing the i-th handle loop once\n"
+           "  --mode pants     3g - 3 disjoint loops cutting the surface into pairs of pants (1 at genus 1)\n"
+           "  --mode greedy    the first K admissible loops among the shortest candidates (--count K,\n"
+           "                   1 to 3g - 3; --count alone means greedy)\n"
+           "  --out LOOPS.json the file to write\n";
+  if (cmd == "foliate")
+    return std::string(
+               "usage: hqd foliate MESH --loops LOOPS.json|auto[:MODE] [--diffusion three-step|gtp] [--tol T]\n"
+               "              [--max-moves N] [--solver fast|whitehead] [--triangulation auto|intrinsic|clamp]\n"
+               "              [--coarse-to-fine auto|subdivision|off] [--report REPORT.json] [--foliation-out F.json]\n"
+               "              [--quiet]\n"
+               "The harmonic measured foliation of the loops' class (the diffusion alone).\n") +
+           kRunOptionsHelp + "  --foliation-out F.json  the edge values\n";
+  if (cmd == "param")
+    return std::string(
+               "usage: hqd param MESH --loops LOOPS.json|auto[:MODE] --out OUT.obj [--v-method lsq|dual]\n"
+               "              [--diffusion three-step|gtp] [--tol T] [--max-moves N] [--solver fast|whitehead]\n"
+               "              [--triangulation auto|intrinsic|clamp] [--coarse-to-fine auto|subdivision|off]\n"
+               "              [--poles cones|error] [--report REPORT.json] [--uv-svg LAYOUT.svg] [--quiet]\n"
+               "The foliation's natural coordinates u + i v as UVs: the input's vertices and faces with\n"
+               "per-corner vt, the zeros as cone points.\n") +
+           kRunOptionsHelp +
+           "  --out OUT.obj        the mesh with its UVs (must end in .obj)\n"
+           "  --v-method M         lsq (default, exactly seamless) or dual (the paper's Algorithm 3)\n"
+           "  --poles P            cones (default: poles a converged run leaves become cone points of angle\n"
+           "                       pi, with a warning) or error (refuse, exit 1)\n"
+           "  --uv-svg LAYOUT.svg  a picture of the UV layout\n";
+  return "";
+}
 
 struct Args {
   std::vector<std::string> positional;
@@ -548,6 +612,13 @@ int main(int argc, char** argv) {
     if (cmd == "foliate" || cmd == "param") write_failure_report(argc, argv, kind, message, status);
     return status;
   };
+  const std::string help = command_help(cmd);
+  for (int i = 2; i < argc && !help.empty(); ++i) {
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+      std::cout << help;
+      return 0;
+    }
+  }
   try {
     if (cmd == "info") return cmd_info(argc, argv);
     if (cmd == "generate") return cmd_generate(argc, argv);
@@ -558,7 +629,7 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    std::cerr << "error: unknown command '" << cmd << "'\n" << kUsage;
+    std::cerr << "error: unknown command '" << cmd << "' (commands: info, generate, loops, foliate, param; see hqd --help)\n";
     return 2;
   } catch (const hqd::InvalidInput& e) {
     return fail("invalid_input", e.what(), 2);

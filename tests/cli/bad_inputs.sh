@@ -199,6 +199,18 @@ else
   cat "$tmp/closed_err" >&2
   fail=$((fail + 1))
 fi
+# Help is not an error: each command prints its own usage on stdout, exit 0, even beside a
+# missing mesh; an unknown command still is one.
+for c in info generate loops foliate param; do
+  if "$hqd" "$c" /no/such/mesh.obj --help >"$tmp/help" 2>"$tmp/help_err" &&
+     grep -q "^usage: hqd $c " "$tmp/help" && [ ! -s "$tmp/help_err" ]; then
+    pass=$((pass + 1))
+  else
+    echo "FAIL help_$c" >&2
+    fail=$((fail + 1))
+  fi
+done
+EXPECT_RC=2 expect unknown_command "unknown command 'unwrap'" -- "$hqd" unwrap --help
 for m in spot_3k.off bunny_3k.off; do
   [ -f "$shared/$m" ] && expect "$m" "genus 0" -- "$hqd" foliate "$shared/$m" --loops "$tmp/tri.json"
 done
