@@ -11,7 +11,7 @@ bl_info = {
     "author": "hqd-uv contributors",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
-    "location": "View3D > Sidebar > HQD; UV > Unwrap menu (Edit Mode)",
+    "location": "View3D > Sidebar > HQD; UV menu (U) in Edit Mode",
     "description": "Global conformal UVs for closed meshes of genus >= 1 with 4g-4 cone points",
     "category": "UV",
 }

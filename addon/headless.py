@@ -21,8 +21,9 @@ Options (after `--`):
                            "message", "kind" (input, solver, cancelled, internal), "exit_status"}
     --hqd-path DIR         directory holding the hqd package (if it is not bundled)
 
-Prints one summary line.  Exit status: 0 on success, 2 on bad input (an error line on
-stderr), 1 on an internal error.  It registers the add-on from this file's folder unless an
+Prints one summary line.  Exit status: 0 on success; 2 on bad input or a cancelled run (an
+error line on stderr); 1 when the solver reached no result (e.g. poles left by a run that did
+not converge) or on an internal error.  It registers the add-on from this file's folder unless an
 installed HQD UV add-on is already enabled.
 """
 
@@ -57,8 +58,8 @@ class _Parser(argparse.ArgumentParser):
 
 def parse_args(argv):
     argv = argv[argv.index("--") + 1:] if "--" in argv else []
-    p = _Parser(prog="blender -b [FILE.blend] --python headless.py --",
-                description="HQD UV without the UI", allow_abbrev=False)
+    p = _Parser(prog="blender -b [FILE.blend] --python headless.py --", description=__doc__,
+                formatter_class=argparse.RawDescriptionHelpFormatter, allow_abbrev=False)
     p.add_argument("--object")
     p.add_argument("--mesh")
     p.add_argument("--loops", choices=("selected", "seams", "auto"))

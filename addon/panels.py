@@ -1,4 +1,4 @@
-# The sidebar panel (View3D > N > HQD), the loop list and the UV > Unwrap menu entry.
+# The sidebar panel (View3D > N > HQD), the loop list and the UV menu (U) entry.
 
 import textwrap
 

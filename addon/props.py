@@ -46,7 +46,8 @@ class HQD_Settings(bpy.types.PropertyGroup):
                                    description="Relative step tolerance of the diffusion, as a "
                                    "power of ten (-7: 1e-7)")
     max_moves: IntProperty(name="Max Moves", default=0, min=0,
-                           description="Cap on Whitehead moves per vertex (0: the library's default)")
+                           description="Cap on Whitehead moves in all; a run that reaches it stops "
+                           "unconverged (0: the library's default, 20000 per vertex)")
     checker_scale: FloatProperty(name="Checker Scale", default=16.0, min=1.0, soft_max=100.0,
                                  description="Squares per unit of the preview checker")
 

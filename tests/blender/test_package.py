@@ -127,7 +127,7 @@ def re_register():
     assert addon.panels.menu_func not in _menu_funcs()
     addon.register()
     assert all(hasattr(bpy.types, c) for c in CLASSES)
-    assert addon.panels.menu_func in _menu_funcs(), "no entry in UV > Unwrap"
+    assert addon.panels.menu_func in _menu_funcs(), "no entry in the UV menu"
     common.clear_scene()
     bpy.ops.mesh.primitive_torus_add()
     assert bpy.ops.hqd.parameterize.poll()
