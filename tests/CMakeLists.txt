@@ -44,6 +44,8 @@ add_test(NAME cli_bad_inputs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inputs.sh $<TARGET_FILE:hqd_cli> ${HQD_SHARED_MESHES})
 add_test(NAME cli_demo
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo.sh $<TARGET_FILE:hqd_cli>)
+add_test(NAME cli_determinism
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.sh $<TARGET_FILE:hqd_cli> ${HQD_SHARED_MESHES})
 add_test(NAME cli_huge_pages
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/huge_pages.sh $<TARGET_FILE:hqd_cli>)
 set_tests_properties(cli_huge_pages PROPERTIES TIMEOUT 120)  # a restart loop fails, not hangs
@@ -51,13 +53,13 @@ set_tests_properties(cli_huge_pages PROPERTIES TIMEOUT 120)  # a restart loop fa
 # The Python module (pytest, with Debian's interpreter: the one the module is built for).
 if(TARGET hqd_python)
   add_test(NAME python_module
-           COMMAND ${HQD_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+           COMMAND ${HQD_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_module PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;HQD_CLI=$<TARGET_FILE:hqd_cli>"
                        TIMEOUT 600)
   # The same suite through libhqd_c.so with ctypes (how a Python other than 3.11 calls it).
   add_test(NAME python_module_ctypes
-           COMMAND ${HQD_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+           COMMAND ${HQD_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_module_ctypes PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;HQD_CLI=$<TARGET_FILE:hqd_cli>;HQD_BACKEND=ctypes"
                        TIMEOUT 600)

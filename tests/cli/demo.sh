@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The README demo, end to end on a procedural genus-2 surface: it must report no poles and
-# zeros of total index -4.
-set -eu
+# zeros of total index -4.  pipefail: a failing hqd ahead of tee fails the test.
+set -euo pipefail
 hqd=$1
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -20,4 +20,4 @@ grep -q ", 2 loops, .* 0 poles, index sum -4," "$tmp/auto.txt"
 grep -q '^vt ' "$tmp/torus_uv.obj"
 grep -q '"flipped_faces": 0' "$tmp/torus.json"
 grep -q '<svg' "$tmp/torus.svg"
-echo "3 passed, 0 failed"
+echo "demo: every check passed"

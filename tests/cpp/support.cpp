@@ -6,12 +6,17 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 
 namespace hqd::test {
 
 std::optional<std::string> shared_mesh(const std::string& name) {
   const std::string path = std::string(HQD_SHARED_MESHES) + "/" + name;
-  if (!std::filesystem::exists(path)) return std::nullopt;
+  if (!std::filesystem::exists(path)) {
+    // A test over several meshes goes on without this one; the log says so.
+    std::cout << "  [shared mesh missing, not tested: " << path << "]\n";
+    return std::nullopt;
+  }
   return path;
 }
 
@@ -155,6 +160,56 @@ std::vector<Loop> overlapping_strip_pair(const TriMesh& mesh, const Connectivity
 std::vector<std::vector<Loop>> loop_configurations(const TriMesh& mesh, const Connectivity& c, int genus,
                                                    int how_many, unsigned seed) {
   return admissible_configurations(mesh, c, genus, how_many, seed);
+}
+
+namespace {
+
+int corner_in(const Connectivity& c, int f, int v) {
+  for (int i = 0; i < 3; ++i)
+    if (c.face_vertices[f][i] == v) return i;
+  return -1;
+}
+
+}  // namespace
+
+double uv_angle_sum(const Connectivity& c, const std::vector<std::array<std::array<double, 2>, 3>>& corner_uv, int v) {
+  double sum = 0.0;
+  for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+    const int f = c.star_face[k], i = corner_in(c, f, v);
+    const auto& q = corner_uv[f];
+    const double ax = q[(i + 1) % 3][0] - q[i][0], ay = q[(i + 1) % 3][1] - q[i][1];
+    const double bx = q[(i + 2) % 3][0] - q[i][0], by = q[(i + 2) % 3][1] - q[i][1];
+    sum += std::atan2(ax * by - ay * bx, ax * bx + ay * by);
+  }
+  return sum;
+}
+
+int flipped_around(const Connectivity& c, const std::vector<std::array<std::array<double, 2>, 3>>& corner_uv, int v) {
+  int n = 0;
+  for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
+    const auto& q = corner_uv[c.star_face[k]];
+    n += (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[1][1] - q[0][1]) * (q[2][0] - q[0][0]) < 0.0;
+  }
+  return n;
+}
+
+int expect_cone_angles(const Connectivity& c, const NaturalCoordsResult& r) {
+  std::vector<int> index(c.n_vertices, 0);
+  for (const OutputZero& z : r.output_zeros) index[z.vertex] += z.index;
+  int short_of = 0;
+  for (int v = 0; v < c.n_vertices; ++v) {
+    const double expected = (2 - index[v]) * M_PI, sum = uv_angle_sum(c, r.corner_uv, v);
+    const double turns = (expected - sum) / (2.0 * M_PI);
+    const double j = std::round(turns);
+    const int flipped = flipped_around(c, r.corner_uv, v);
+    EXPECT_NEAR(turns, j, 1e-6) << "vertex " << v << ": UV angle sum " << sum / M_PI << " pi, expected "
+                                << expected / M_PI << " pi less a multiple of 2 pi";
+    EXPECT_GE(j, 0.0) << "vertex " << v << ": UV angle sum " << sum / M_PI << " pi, above " << expected / M_PI << " pi";
+    EXPECT_LE(j, flipped) << "vertex " << v << ": UV angle sum " << sum / M_PI << " pi, expected " << expected / M_PI
+                          << " pi with " << flipped << " flipped faces";
+    short_of += j != 0.0;
+  }
+  return short_of;
 }
 
 }  // namespace hqd::test

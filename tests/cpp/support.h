@@ -4,10 +4,12 @@
 #include "hqd/errors.h"
 #include "hqd/loop_search.h"
 #include "hqd/mesh_io.h"
+#include "hqd/natural_coords.h"
 #include "hqd/pipeline.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <optional>
 #include <random>
 #include <string>
@@ -46,6 +48,22 @@ TriMesh sheared_torus(int nu, int nv, int shift, double R = 1.0, double r = 0.4)
 /// A random valid foliation: distances between random points in R^3 (a metric, so every
 /// triangle inequality holds; many faces are zero faces).
 std::vector<double> random_metric_foliation(const Connectivity& c, std::mt19937& rng);
+
+/// Sum of the signed UV angles at vertex v over its faces (charts differ by rotations of 0 or
+/// 180 degrees, which keep angles).
+double uv_angle_sum(const Connectivity& c, const std::vector<std::array<std::array<double, 2>, 3>>& corner_uv, int v);
+
+/// Faces around v with a negative UV orientation.
+int flipped_around(const Connectivity& c, const std::vector<std::array<std::array<double, 2>, 3>>& corner_uv, int v);
+
+/// Cone angles, read off the UVs alone: the signed UV angles around a vertex add up to 2 pi,
+/// except at the map's zeros and cones, where they add up to (2 - index) pi (3 pi at a simple
+/// zero, 4 pi at a double one, pi at a pole taken as a cone).  A face the map flips takes 2 pi
+/// off the sum at one of its corners (its angles add up to -pi), so a vertex with k flipped faces
+/// around it may fall short by 2 pi j, 0 <= j <= k, and by nothing else: no branch point is
+/// missing from the zeros, and none is there in excess.  EXPECTs that; returns the vertices that
+/// fall short.
+int expect_cone_angles(const Connectivity& c, const NaturalCoordsResult& r);
 
 /// The message of the hqd::Error that fn throws, or "" if it throws none.
 template <class Fn>

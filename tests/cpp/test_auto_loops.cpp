@@ -7,6 +7,7 @@
 #include "hqd/parameterize.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -335,10 +336,11 @@ TEST(AutoLoops, PantsSharedMeshes) {
 // spokes meshed with one triangle row per wall and a back face of 588 triangles) that the
 // splitting search is left with a piece whose boundaries are glued: no loop fits between them.
 // Until that is solved the search must either return a full admissible pants system or fail
-// with one line that says how far it got and names the crowded loops.
+// with one line that says how far it got (no fewer loops than now: 18 of 21) and names the
+// crowded loops.  wheel_28k's failure is pinned in StuckPantsGiveTheLoopsFound.
 TEST(AutoLoops, PantsCrowdedSharedMeshes) {
   int found = 0;
-  for (const char* file : {"seahorse_50k.off", "wheel_28k.off"}) {
+  for (const char* file : {"seahorse_50k.off"}) {
     const auto path = test::shared_mesh(file);
     if (!path) continue;
     ++found;
@@ -355,6 +357,10 @@ TEST(AutoLoops, PantsCrowdedSharedMeshes) {
       EXPECT_NE(message.find("pants loops: no splitting loop fits between loops "), std::string::npos) << message;
       EXPECT_NE(message.find("lie too close together"), std::string::npos) << message;
       EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+      int k = 0, of = 0;
+      ASSERT_EQ(std::sscanf(message.c_str(), "found only %d of %d pants loops", &k, &of), 2) << message;
+      EXPECT_EQ(of, 3 * g - 3) << message;
+      EXPECT_GE(k, 18) << file << ": the search found fewer loops than it did";
     }
   }
   if (found == 0) GTEST_SKIP() << "shared meshes not present";

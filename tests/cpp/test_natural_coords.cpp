@@ -103,31 +103,6 @@ SeamCheck check_seamless(const Connectivity& c, const NaturalCoordsResult& r) {
   return s;
 }
 
-// Sum of the signed UV angles at vertex v over its faces: (2 - index) pi at a zero of the map
-// (a cone point of |du + i dv|), 2 pi elsewhere, whatever the charts (they differ by rotations
-// of 0 or 180 degrees, which keep angles).
-double uv_angle_sum(const Connectivity& c, const NaturalCoordsResult& r, int v) {
-  double sum = 0.0;
-  for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
-    const int f = c.star_face[k], i = corner_of(c, f, v);
-    const auto& q = r.corner_uv[f];
-    const double ax = q[(i + 1) % 3][0] - q[i][0], ay = q[(i + 1) % 3][1] - q[i][1];
-    const double bx = q[(i + 2) % 3][0] - q[i][0], by = q[(i + 2) % 3][1] - q[i][1];
-    sum += std::atan2(ax * by - ay * bx, ax * bx + ay * by);
-  }
-  return sum;
-}
-
-// Faces around v with a negative UV orientation (after the library's orientation vote).
-int flipped_around(const Connectivity& c, const NaturalCoordsResult& r, int v) {
-  int n = 0;
-  for (int k = c.star_begin[v]; k < c.star_begin[v + 1]; ++k) {
-    const auto& q = r.corner_uv[c.star_face[k]];
-    n += (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[1][1] - q[0][1]) * (q[2][0] - q[0][0]) < 0.0;
-  }
-  return n;
-}
-
 // Topology and consistency every result must meet, lsq or dual: the seam cuts a disk through
 // every zero, UVs agree bit for bit across uncut edges, no NaN, every zero in one output zero.
 void expect_topology(const TriMesh& mesh, const Connectivity& c, const NaturalCoordsResult& r) {
@@ -201,22 +176,25 @@ void expect_topology(const TriMesh& mesh, const Connectivity& c, const NaturalCo
   }
 }
 
-// Exactly seamless (lsq): uv' = s uv + c across every seam edge, to F's closedness residual.
-void expect_seamless(const Connectivity& c, const NaturalCoordsResult& r) {
+// Exactly seamless (lsq): uv' = s uv + c across every seam edge, to F's closedness residual
+// (at the default tolerance, 1e-16 to 2e-15 of the UV box's diagonal, measured).
+void expect_seamless(const Connectivity& c, const NaturalCoordsResult& r, double bound = 1e-12) {
   const SeamCheck s = check_seamless(c, r);
-  EXPECT_LT(s.transition_error, 1e-8);
+  EXPECT_LT(s.transition_error, bound);
   // The length ratio is relative to the edge's own UV length: with transitions exact to ~1e-12
   // of the UV box (F's closedness residual) and edges 1e-4 of the box near zeros, it sits at
   // ~1e-9 (measured 3e-9 on procedural-g3-12 cfg0), hence the looser bound.
   EXPECT_LT(s.length_ratio - 1.0, 1e-6);
-  EXPECT_LT(r.metrics.seam_transition_error_max, 1e-8);
+  EXPECT_LT(r.metrics.seam_transition_error_max, bound);
   EXPECT_LT(r.metrics.seam_length_ratio_max - 1.0, 1e-6);
 }
 
 // The structural claims every lsq result must meet.
-void expect_structure(const TriMesh& mesh, const Connectivity& c, const NaturalCoordsResult& r) {
+void expect_structure(const TriMesh& mesh, const Connectivity& c, const NaturalCoordsResult& r,
+                      double transition_bound = 1e-12) {
   expect_topology(mesh, c, r);
-  expect_seamless(c, r);
+  expect_seamless(c, r, transition_bound);
+  test::expect_cone_angles(c, r);
 }
 
 // ---- cached foliations -------------------------------------------------------------------
@@ -343,6 +321,38 @@ TEST(NaturalCoords, TorusIsTheAnalyticConformalMap) {
   std::cout << "  torus 64x32: qc mean/p95/max " << r.metrics.qc_mean << " " << r.metrics.qc_p95 << " "
             << r.metrics.qc_max << " (analytic map: " << exact.qc_mean << " " << exact.qc_p95 << " " << exact.qc_max
             << "), v-period " << v_period << ", seams " << r.metrics.seam_edges << "\n";
+}
+
+// The same torus through the path users take (parameterize with every default: automatic
+// loops, the fast solver, the coarse start, the intrinsic triangulation, lsq v; what `hqd param
+// MESH --loops auto` runs): the analytic map's distortion, and the tube's conformal modulus as
+// the ratio of the two periods, whichever loop the search picked.
+TEST(NaturalCoords, TorusThroughTheDefaultPipelineIsTheAnalyticMap) {
+  const auto loaded = test::load_tri_mesh(make_torus(kNu, kNv, kR, kr));
+  const auto c = build_connectivity(loaded.mesh);
+  const auto r = parameterize(loaded.mesh, loaded.report, {});
+  ASSERT_TRUE(r.foliation.diffusion.converged);
+  EXPECT_TRUE(r.coords.zeros.empty());
+  EXPECT_EQ(r.coords.metrics.flipped_faces, 0);
+  expect_structure(loaded.mesh, c, r.coords);
+  const UvMetrics exact = uv_metrics(loaded.mesh, c, analytic_torus_uv(c, kNu, kNv), {});
+  EXPECT_NEAR(r.coords.metrics.qc_mean, exact.qc_mean, 1e-3);
+  EXPECT_NEAR(r.coords.metrics.qc_p95, exact.qc_p95, 2e-3);
+  // Two periods, each an arc's translation with the other coordinate 0: the weight (u) and the
+  // loop's conformal length (v).  Their ratio is the modulus r / sqrt(R^2 - r^2) or its inverse.
+  double pu = 0.0, pv = 0.0;
+  for (const SeamArc& a : r.coords.seam_arcs) {
+    EXPECT_EQ(a.sign, 1);
+    if (std::abs(a.offset[1]) < 1e-9 * (1 + std::abs(a.offset[0]))) pu = std::max(pu, std::abs(a.offset[0]));
+    if (std::abs(a.offset[0]) < 1e-9 * (1 + std::abs(a.offset[1]))) pv = std::max(pv, std::abs(a.offset[1]));
+  }
+  ASSERT_GT(pu, 0.0);
+  ASSERT_GT(pv, 0.0);
+  const double modulus = kr / std::sqrt(kR * kR - kr * kr), ratio = std::min(pu, pv) / std::max(pu, pv);
+  // The polyhedral torus's modulus is 0.27% below the smooth one at 64 x 32 (as above).
+  EXPECT_NEAR(ratio / std::min(modulus, 1.0 / modulus), 1.0, 4e-3) << "periods " << pu << ", " << pv;
+  std::cout << "  torus 64x32, defaults: qc mean/p95 " << r.coords.metrics.qc_mean << " " << r.coords.metrics.qc_p95
+            << " (analytic map: " << exact.qc_mean << " " << exact.qc_p95 << "), periods " << pu << " " << pv << "\n";
 }
 
 // The paper's v (Algorithm 3) on the same foliation: u is the same, v the Hodge dual integrated
@@ -486,14 +496,10 @@ TEST(NaturalCoords, CoincidentZerosMergeIntoOneDoubleZero) {
   }
   // The merged vertex is the end of that edge nearer to the zero (in the flat metric).
   EXPECT_EQ(oz.vertex, xa < xb ? a : b);
-  // Cone angles: (2 - index) pi at every zero of the map whose faces are all positive.
-  int cones_checked = 0;
-  for (const OutputZero& z : r.output_zeros)
-    if (flipped_around(c, r, z.vertex) == 0) {
-      EXPECT_NEAR(uv_angle_sum(c, r, z.vertex), (2 - z.index) * M_PI, 1e-6) << "zero at vertex " << z.vertex;
-      ++cones_checked;
-    }
-  EXPECT_GE(cones_checked, 1);
+  // Cone angles (expect_structure checks them at every vertex): the merged zero's 4 pi is short
+  // by the one face it flips (measured: 2 pi, 1 flipped face), and no other vertex is short.
+  EXPECT_EQ(test::expect_cone_angles(c, r), 1);
+  EXPECT_LE(test::flipped_around(c, r.corner_uv, oz.vertex), 1);
 
   const auto& m = r.metrics;
   EXPECT_LT(m.qc_max, 50.0);
@@ -523,8 +529,8 @@ TEST(NaturalCoords, CoincidentZerosMergeIntoOneDoubleZero) {
   EXPECT_LT(d.metrics.seam_transition_error_max, 2e-3);
   std::cout << "  procedural g2 r16, handles (" << c.n_faces << " faces, " << r.zeros.size() << " zeros -> "
             << r.output_zeros.size() << " output zeros): lsq qc mean/p95/max " << m.qc_mean << " " << m.qc_p95 << " "
-            << m.qc_max << ", flips " << m.flipped_faces << ", angle at the merged zero " << uv_angle_sum(c, r, oz.vertex) / M_PI
-            << " pi with " << flipped_around(c, r, oz.vertex) << " flipped (unmerged qc_max " << qc_unmerged << "); dual "
+            << m.qc_max << ", flips " << m.flipped_faces << ", angle at the merged zero " << test::uv_angle_sum(c, r.corner_uv, oz.vertex) / M_PI
+            << " pi with " << test::flipped_around(c, r.corner_uv, oz.vertex) << " flipped (unmerged qc_max " << qc_unmerged << "); dual "
             << d.metrics.qc_mean << " " << d.metrics.qc_p95 << " " << d.metrics.qc_max << ", flips "
             << d.metrics.flipped_faces << ", transition " << d.metrics.seam_transition_error_max << "\n";
 }
@@ -577,7 +583,7 @@ TEST(NaturalCoords, ALevelSeamArcTakesItsSignFromTheHolonomy) {
   }
   ASSERT_TRUE(level_face) << "no zero face of all-zero values beside a zero vertex here any more: the test needs a new case";
   const auto r = run(x, VMethod::Lsq);
-  expect_structure(x.loaded.mesh, c, r);
+  expect_structure(x.loaded.mesh, c, r, 1e-11);  // tolerance 1e-4: F closed to 1.1e-12 of the box
   int index = 0;
   for (const OutputZero& z : r.output_zeros) index += z.index;
   EXPECT_EQ(index, 4 - 4 * 3);
@@ -636,7 +642,7 @@ TEST(NaturalCoords, PolesBecomeConePointsOfAnglePi) {
       // flips, as one of 6 does at resolution 8: a GTP foliation is not harmonic there).
       for (const OutputZero& oz : r.coords.output_zeros)
         if (oz.index == 1 && oz.members.size() == 1) {
-          EXPECT_NEAR(uv_angle_sum(r.foliation.conn, r.coords, oz.vertex), M_PI, 1e-6) << "pole at vertex " << oz.vertex;
+          EXPECT_NEAR(test::uv_angle_sum(r.foliation.conn, r.coords.corner_uv, oz.vertex), M_PI, 1e-6) << "pole at vertex " << oz.vertex;
           ++cones_checked;
         }
       EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
@@ -816,10 +822,7 @@ TEST_P(GenusCases, SeamlessDiskThroughAllZeros) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto r = natural_coordinates(mesh, f.conn, f.diffusion.values, f.singularities.zeros, f.tau);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  expect_structure(mesh, f.conn, r);
-  for (const OutputZero& z : r.output_zeros)
-    if (flipped_around(f.conn, r, z.vertex) == 0)
-      EXPECT_NEAR(uv_angle_sum(f.conn, r, z.vertex), (2 - z.index) * M_PI, 1e-6) << "zero at vertex " << z.vertex;
+  expect_structure(mesh, f.conn, r);  // with the cone angle at every vertex
 
   // 4g - 4 zeros counted with multiplicity, all of them reported.
   int multiplicity = 0, face_zeros = 0;
@@ -971,8 +974,9 @@ void expect_structure_on(const Connectivity& c, const NaturalCoordsResult& r, in
   const SeamCheck s = check_seamless(c, r);
   EXPECT_EQ(s.non_finite, 0);
   EXPECT_EQ(s.non_seam_mismatches, 0) << "UVs differ across uncut edges";
-  EXPECT_LT(s.transition_error, 1e-9);
-  EXPECT_LT(r.metrics.seam_transition_error_max, 1e-9);
+  EXPECT_LT(s.transition_error, 1e-12);
+  EXPECT_LT(r.metrics.seam_transition_error_max, 1e-12);
+  test::expect_cone_angles(c, r);
   EXPECT_NEAR(r.metrics.seam_transition_error_max, s.transition_error, 1e-12 + 1e-9 * s.transition_error);
   EXPECT_LT(r.metrics.seam_length_ratio_max - 1.0, 1e-6);
   int index = 0, out_index = 0;
@@ -1303,7 +1307,7 @@ TEST(NaturalCoordsLengths, AdjacentZeroVerticesMergeIntoOneDoubleZero) {
   // (its only cut edge was that one), and the faces of the edge are open.
   EXPECT_LT(r.seam_arc_of_edge[edge], 0);
   for (int k = c.star_begin[other]; k < c.star_begin[other + 1]; ++k) EXPECT_LT(r.seam_arc_of_edge[c.star_spoke[k]], 0);
-  EXPECT_NEAR(uv_angle_sum(c, r, other), 2.0 * M_PI, 1e-9);
+  EXPECT_NEAR(test::uv_angle_sum(c, r.corner_uv, other), 2.0 * M_PI, 1e-9);
   for (int g : c.edge_faces[edge]) {
     const auto& q = r.corner_uv[g];
     const double za = std::hypot(q[corner_of(c, g, a)][0] - q[corner_of(c, g, b)][0], q[corner_of(c, g, a)][1] - q[corner_of(c, g, b)][1]);
@@ -1313,7 +1317,7 @@ TEST(NaturalCoordsLengths, AdjacentZeroVerticesMergeIntoOneDoubleZero) {
   EXPECT_LT(m.qc_max, 20.0);     // measured 8.04
   EXPECT_LT(m.qc_mean, 1.25);    // measured 1.178
   EXPECT_LE(m.flipped_faces, 5);  // measured 5, as unmerged
-  EXPECT_LE(flipped_around(c, r, oz.vertex), 1);
+  EXPECT_LE(test::flipped_around(c, r.corner_uv, oz.vertex), 1);
   EXPECT_LT(m.seam_transition_error_max, 1e-9);
 
   // The hanging vertex is moved off the zero also without the anchor relaxation.

@@ -72,11 +72,17 @@ int corner(const Connectivity& c, int f, int v) {
 }
 
 // Bit-identical corners across every edge off the seam; across each seam edge, both endpoints
-// obey the arc's transition (SeamArc convention) to `tol`; every seam edge is on one arc.
+// obey the arc's transition (SeamArc convention) to `tol` times the UV box's diagonal; every seam
+// edge is on one arc.
 void expect_seamless(const Connectivity& c, const std::vector<std::array<Uv, 3>>& uv, const std::vector<int>& seam_edges,
                      const std::vector<SeamArc>& arcs, double tol) {
   std::vector<char> seam(c.n_edges, 0), on_arc(c.n_edges, 0);
   for (int e : seam_edges) seam[e] = 1;
+  double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+  for (const auto& f : uv)
+    for (const auto& z : f)
+      for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], z[d]), hi[d] = std::max(hi[d], z[d]);
+  const double diag = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
   for (int e = 0; e < c.n_edges; ++e) {
     if (seam[e]) continue;
     const int F0 = c.edge_faces[e][0], F1 = c.edge_faces[e][1];
@@ -95,7 +101,7 @@ void expect_seamless(const Connectivity& c, const std::vector<std::array<Uv, 3>>
       const int Rf = c.edge_faces[e][0] == Lf ? c.edge_faces[e][1] : c.edge_faces[e][0];
       for (int v : {a, b})
         for (int d = 0; d < 2; ++d)
-          EXPECT_NEAR(uv[Rf][corner(c, Rf, v)][d], arc.sign * uv[Lf][corner(c, Lf, v)][d] + arc.offset[d], tol);
+          EXPECT_NEAR(uv[Rf][corner(c, Rf, v)][d], arc.sign * uv[Lf][corner(c, Lf, v)][d] + arc.offset[d], tol * diag);
     }
   for (int e : seam_edges) EXPECT_TRUE(on_arc[e]) << "seam edge " << e << " is on no arc";
 }
@@ -134,7 +140,7 @@ TEST(UvTransfer, CarriesChartsThroughEveryFlip) {
       }
   }
   EXPECT_FALSE(out.seam_edges.empty());
-  expect_seamless(c, out.corner_uv, out.seam_edges, out.seam_arcs, 1e-12);
+  expect_seamless(c, out.corner_uv, out.seam_edges, out.seam_arcs, 1e-13);
   // The seam of the angle chart cuts the torus open into one disk.
   std::vector<char> cut(c.n_edges, 0);
   for (int e : out.seam_edges) cut[e] = 1;
@@ -202,8 +208,9 @@ void expect_clean_output(const Connectivity& c, const ParameterizeResult& r) {
   ASSERT_EQ(static_cast<int>(r.coords.corner_uv.size()), c.n_faces);
   for (const auto& f : r.coords.corner_uv)
     for (const auto& z : f) ASSERT_TRUE(std::isfinite(z[0]) && std::isfinite(z[1]));
-  expect_seamless(c, r.coords.corner_uv, r.coords.seam_edges, r.coords.seam_arcs, 1e-9);
-  EXPECT_LT(r.coords.metrics.seam_transition_error_max, 1e-9);
+  expect_seamless(c, r.coords.corner_uv, r.coords.seam_edges, r.coords.seam_arcs, 1e-12);
+  EXPECT_LT(r.coords.metrics.seam_transition_error_max, 1e-12);
+  test::expect_cone_angles(c, r.coords);
   // Every output zero is on the seam.
   std::vector<char> on_seam(c.n_vertices, 0);
   for (int e : r.coords.seam_edges)
@@ -478,7 +485,8 @@ TEST(UvTransfer, JoiningPathsKeepOffUncutEdges) {
     for (int e : r.coords.seam_edges) on_diagonals += diagonal[e];
     EXPECT_EQ(on_diagonals, 0) << name;
     EXPECT_TRUE(r.coords.cut.is_disk()) << name;
-    expect_seamless(c, r.coords.corner_uv, r.coords.seam_edges, r.coords.seam_arcs, 1e-9);
+    expect_seamless(c, r.coords.corner_uv, r.coords.seam_edges, r.coords.seam_arcs, 1e-12);
+    test::expect_cone_angles(c, r.coords);
   }
 }
 

@@ -65,6 +65,26 @@ def test_result_math(genus2, genus2_result):
     d2 = r.corner_uv[:, 2] - r.corner_uv[:, 0]
     signed = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
     assert int((signed < 0).sum()) == r.report["uv"]["flipped_faces"] < 0.01 * len(F)
+    # Exactly seamless: the transitions hold to rounding (relative to the UV box).
+    assert r.report["uv"]["seam_transition_error_max"] < 1e-12
+    # Cone angles from the UVs alone: the signed angles around a vertex add up to (2 - index) pi
+    # at a zero (3 pi simple, 4 pi double) and 2 pi elsewhere, less 2 pi for each flipped face
+    # that takes its deficit there (a flipped face's angles add up to -pi).
+    angle_sum = np.zeros(len(V))
+    flipped_at = np.zeros(len(V), int)
+    for i in range(3):
+        a = r.corner_uv[:, (i + 1) % 3] - r.corner_uv[:, i]
+        b = r.corner_uv[:, (i + 2) % 3] - r.corner_uv[:, i]
+        ang = np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], (a * b).sum(axis=1))
+        np.add.at(angle_sum, F[:, i], ang)
+        np.add.at(flipped_at, F[:, i], (signed < 0).astype(int))
+    index = np.zeros(len(V), int)
+    np.add.at(index, r.zero_vertices, r.zero_indices)
+    turns = ((2 - index) * np.pi - angle_sum) / (2 * np.pi)
+    assert np.allclose(turns, np.round(turns), atol=1e-6)
+    short = np.round(turns).astype(int)
+    assert short.min() >= 0 and np.all(short <= flipped_at)
+    assert short.sum() == r.report["uv"]["flipped_faces"]
 
 
 def test_automatic_loops_or_fewer_on_a_complete_system(genus2):
@@ -382,22 +402,30 @@ def test_solve_in_a_worker_thread_with_cancel_flag(genus2):
     """The add-on's pattern: solve in a worker, poll from the main thread, cancel by a flag."""
     V, F, loops = genus2
     cancel = threading.Event()
+    started = threading.Event()
     outcome = {}
+
+    def progress(stage, fraction):
+        # The first call waits for the main thread's flag, so the cancel always lands mid-solve.
+        if not started.is_set():
+            started.set()
+            cancel.wait(timeout=30)
+        return not cancel.is_set()
 
     def work():
         try:
-            hqd.parameterize(V, F, loops, solver="whitehead", progress=lambda s, f: not cancel.is_set())
+            hqd.parameterize(V, F, loops, solver="whitehead", progress=progress)
             outcome["r"] = "finished"
         except hqd.Cancelled:
             outcome["r"] = "cancelled"
 
     w = threading.Thread(target=work)
     w.start()
-    time.sleep(0.2)
+    assert started.wait(timeout=60), "the progress callback was never called"
     cancel.set()
     w.join(timeout=60)
     assert not w.is_alive()
-    assert outcome["r"] in ("cancelled", "finished")
+    assert outcome["r"] == "cancelled"
 
 
 def test_check_mesh_and_generators():
