@@ -222,10 +222,9 @@ def import_mesh(path):
         obj = bpy.data.objects.new(me.name, me)
         bpy.context.scene.collection.objects.link(obj)
     elif ext == ".obj":
-        if hasattr(bpy.ops.wm, "obj_import"):
-            bpy.ops.wm.obj_import(filepath=path)
-        else:
-            bpy.ops.import_scene.obj(filepath=path)
+        # Blender's C++ importer (3.3+; the add-on needs 3.4). A hasattr test on bpy.ops.wm is
+        # always true, so no fallback to the old importer is kept.
+        bpy.ops.wm.obj_import(filepath=path)
     elif ext in (".ply", ".stl"):
         new_op = getattr(bpy.ops.wm, ext[1:] + "_import")
         try:

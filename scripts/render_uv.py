@@ -81,9 +81,15 @@ def main(argv):
         zm.diffuse_color = color
         if bpy.app.version < (5, 0, 0) or zm.node_tree is None:
             zm.use_nodes = True
-        zb = zm.node_tree.nodes.get("Principled BSDF")
-        if zb is not None:
-            zb.inputs["Base Color"].default_value = color
+        # A new material's tree may be empty (Blender 5.0), and Cycles then ignores diffuse_color:
+        # make sure a BSDF feeds the output.
+        nodes, links = zm.node_tree.nodes, zm.node_tree.links
+        zb = nodes.get("Principled BSDF") or nodes.new("ShaderNodeBsdfPrincipled")
+        out = next((n for n in nodes if n.bl_idname == "ShaderNodeOutputMaterial"), None) \
+            or nodes.new("ShaderNodeOutputMaterial")
+        if not out.inputs["Surface"].is_linked:
+            links.new(zb.outputs["BSDF"], out.inputs["Surface"])
+        zb.inputs["Base Color"].default_value = color
         for z in zeros:
             if kind_of(z["index"]) != kind:
                 continue
