@@ -116,9 +116,9 @@ void validate_loops(const Connectivity& c, int genus, const std::vector<Loop>& l
                     L.weight, 1.0 / kMaxWeightScale, kMaxWeightScale);
       throw InvalidInput(loop_name(i) + buf);
     }
-    if (L.weight < kMinWeightRatio * wmax) {
+    if (L.weight < kMinLoopWeightRatio * wmax) {
       std::snprintf(buf, sizeof buf, ": weight %.9g is below %g of the largest weight (%.9g); keep the weights within a factor of %.0f",
-                    L.weight, kMinWeightRatio, wmax, 1.0 / kMinWeightRatio);
+                    L.weight, kMinLoopWeightRatio, wmax, 1.0 / kMinLoopWeightRatio);
       throw InvalidInput(loop_name(i) + buf);
     }
     const int n = static_cast<int>(L.vertices.size());

@@ -1897,7 +1897,7 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
           throw InvalidInput("dual weight of edge " + str(e) + " is not positive and finite");
       alpha = opts.dual_weights;
     } else {
-      // As `foliate` does by default (FoliateOptions::min_weight_ratio = 1e-3).
+      // As `foliate` does by default (FoliateOptions::min_cotan_weight_ratio = 1e-3).
       alpha = cotan_weights_from_lengths(conn, len);
       double mean_abs = 0.0;
       for (double a : alpha) mean_abs += std::abs(a);

@@ -192,7 +192,7 @@ std::vector<double> intrinsic_start(const Connectivity& conn, const std::vector<
     for (size_t i = 1; i < L.functions.size(); ++i) d.loop_odd_edges.push_back(odd_edges(L.functions[i]));
     std::vector<double> alpha = cotan_weights_from_lengths(L.conn, L.length);
     int clamped = 0;
-    clamp_weights(alpha, opts.min_weight_ratio, clamped);
+    clamp_weights(alpha, opts.min_cotan_weight_ratio, clamped);
     if (!F.empty() && !start_options(L.conn, F, tau, d)) F.clear(), used = 0;
     if (!F.empty()) {
       d.class_reference = L.functions[0];
@@ -270,7 +270,7 @@ std::vector<double> coarse_start(const MeshSoup& soup, const Connectivity& conn,
   }
   std::vector<double> alpha = cotan_weights(coarse, cc);
   int clamped = 0;
-  clamp_weights(alpha, opts.min_weight_ratio, clamped);
+  clamp_weights(alpha, opts.min_cotan_weight_ratio, clamped);
   int sub = 0;
   bool unused = false;
   std::vector<double> start = coarse_start(level->coarse, cc, curves_c, weights, opts, wmax, tau, 0, sub, unused);
@@ -628,8 +628,8 @@ FoliateResult foliate_on(const TriMesh& mesh, const MeshReport& report, const st
   double mean_abs = 0.0;
   for (double a : r.alpha) mean_abs += std::abs(a);
   mean_abs /= std::max<size_t>(1, r.alpha.size());
-  const double floor = opts.min_weight_ratio * mean_abs;
-  const int negative = clamp_weights(r.alpha, opts.min_weight_ratio, r.clamped_edges);
+  const double floor = opts.min_cotan_weight_ratio * mean_abs;
+  const int negative = clamp_weights(r.alpha, opts.min_cotan_weight_ratio, r.clamped_edges);
   if (negative > 0)
     r.warnings.push_back(std::to_string(negative) + " edges with negative cotangent weight were clamped to " +
                          std::to_string(floor) + (r.intrinsic ? "" : " (the mesh is not Delaunay)"));

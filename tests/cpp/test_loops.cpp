@@ -109,7 +109,7 @@ TEST(Loops, GenusTwoSetsCrossingHomotopicAndTooMany) {
   std::vector<Loop> four;
   for (int i = 0; i < 4; ++i) four.push_back({cand[i], 1.0});
   EXPECT_NE(error_of([&] { validate_loops(c, 2, four); }).find("too many loops"), std::string::npos);
-  // Weights more than a factor 1/kMinWeightRatio apart: the lighter loop is named.
+  // Weights more than a factor 1/kMinLoopWeightRatio apart: the lighter loop is named.
   for (size_t i = 0; i < cand.size(); ++i)
     for (size_t j = i + 1; j < cand.size(); ++j) {
       if (!error_of([&] { validate_loops(c, 2, {{cand[i], 1.0}, {cand[j], 1.0}}); }).empty()) continue;

@@ -55,14 +55,14 @@ std::vector<Loop> read_loops_file(const std::string& path);
 /// keeps six digits; below it the map degrades fast and then fails (genus 2 and 3 at 2.6k-3.8k
 /// vertices, one handle loop scaled: qc_mean 1.4 at 1e-6, 5-13 at 1e-7, 38-123 at 1e-8, and at
 /// 1e-9 "zeros merged at vertex ... do not coincide"; docs/algorithm-notes.md Sec. 12).
-constexpr double kMinWeightRatio = 1e-6;
+constexpr double kMinLoopWeightRatio = 1e-6;
 /// Weights lie in [1 / kMaxWeightScale, kMaxWeightScale]: the energy sums squares of the values
 /// (1e300 overflowed it and failed late, as a degenerate face).  The map depends only on the
 /// weights' ratios, so this bounds nothing a user needs.
 constexpr double kMaxWeightScale = 1e100;
 
 /// Checks the loops against the paper's admissible curve systems (Sec. 5.6): each loop closed,
-/// simple and joined by edges, weight > 0 within kMaxWeightScale and at least kMinWeightRatio of the largest, loops pairwise disjoint, none contractible, no two
+/// simple and joined by edges, weight > 0 within kMaxWeightScale and at least kMinLoopWeightRatio of the largest, loops pairwise disjoint, none contractible, no two
 /// homotopic, at most 3g - 3 of them (exactly 1 at genus 1).  Contractible and homotopic loops are
 /// found by cutting the mesh along all loops: a disk piece means a contractible loop, an annulus
 /// between two different loops means they are homotopic.

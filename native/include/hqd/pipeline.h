@@ -5,7 +5,7 @@
 // In:  a closed manifold mesh of genus >= 1 (see mesh_io.h) and an admissible set of loops.
 // Out: `FoliateResult`: the harmonic foliation, its zeros and poles, timings and warnings.
 // Weights.  `Triangulation::Clamp` diffuses on the input triangulation and raises
-// non-positive cotangent weights to `min_weight_ratio` times the mean absolute weight (the
+// non-positive cotangent weights to `min_cotan_weight_ratio` times the mean absolute weight (the
 // negative ones are counted in the warnings, FoliateResult::clamped_edges counts all); on a
 // mesh far from Delaunay the negative ones break the energy's convexity.
 // `Triangulation::IntrinsicDelaunay` diffuses on the intrinsic Delaunay triangulation
@@ -71,7 +71,7 @@ struct FoliateOptions {
   DiffusionOptions diffusion;      ///< method, tolerance, cap, progress
   Triangulation triangulation = Triangulation::Auto;
   IntrinsicOptions intrinsic;
-  double min_weight_ratio = 1e-3;  ///< floor for weights that are not positive
+  double min_cotan_weight_ratio = 1e-3;  ///< cotangent weights that are not positive are raised to this times the mean absolute weight
   /// Solver Fast: where the mesh is a 1-to-4 split of a coarser one, restrict the loops to it,
   /// diffuse there first (recursively, on each coarse input triangulation with clamped weights)
   /// and start from that foliation, prolonged (subdivision.h), instead of F(0) (see above).
