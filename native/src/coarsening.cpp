@@ -1,6 +1,7 @@
 #include "hqd/coarsening.h"
 
 #include "hqd/errors.h"
+#include "halfedges.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,19 +21,13 @@ double angle_opposite(double a, double b, double c) {
   return std::acos(std::clamp((b * b + c * c - a * a) / (2.0 * b * c), -1.0, 1.0));
 }
 
-double cot_opposite(double a, double b, double c) {
-  const double s = (a + b + c) * (-a + b + c) * (a - b + c) * (a + b - c);
-  const double area4 = std::sqrt(std::max(s, 0.0));
-  return area4 > 0.0 ? (b * b + c * c - a * a) / area4 : 0.0;
-}
+using detail::cot_opposite;
 
-// A mutable triangulation on the finest mesh's ids (corners fv[f][i]; half-edge 3f + i goes
-// fv[f][i] -> fv[f][i+1] and lies on edge fe[f][i]), the functions carried with it, and the log.
-struct State {
-  std::vector<std::array<int, 3>> fv, fe;
-  std::vector<int> twin, edge_he, out_he, valence;
+// A mutable triangulation on the finest mesh's ids (detail::Halfedges), the functions carried
+// with it, and the log.
+struct State : detail::Halfedges {
+  std::vector<int> out_he, valence;
   std::vector<char> face_alive, edge_alive, vertex_alive;
-  std::vector<double> len;
   std::vector<std::vector<double>> G;
   std::vector<double> tol;  // per function
   std::vector<CoarseningOp> ops;
@@ -40,9 +35,7 @@ struct State {
   int alive = 0;
   int kept_by_class = 0;
 
-  int from(int h) const { return fv[h / 3][h % 3]; }
   int to(int h) const { return fv[h / 3][(h % 3 + 1) % 3]; }
-  int edge(int h) const { return fe[h / 3][h % 3]; }
   // The next half-edge out of from(h), counter-clockwise.
   int next_out(int h) const { return twin[3 * (h / 3) + (h % 3 + 2) % 3]; }
   int apex(int h) const { return fv[h / 3][(h % 3 + 2) % 3]; }
@@ -344,31 +337,12 @@ Coarsening coarsen_intrinsic(const Connectivity& fine, const std::vector<double>
       throw InvalidInput("coarsen_intrinsic: a function with " + std::to_string(F.size()) + " values for " +
                          std::to_string(fine.n_edges) + " edges");
   State m;
-  m.len = length;
+  m.build(fine, length, "coarsen_intrinsic");
   m.G = functions;
   for (const auto& F : functions) {
     double mx = 0.0;
     for (double x : F) mx = std::max(mx, std::abs(x));
     m.tol.push_back(opts.tight_relative * mx);
-  }
-  m.fv = fine.face_vertices;
-  m.fe.resize(fine.n_faces);
-  for (int f = 0; f < fine.n_faces; ++f) {
-    for (int i = 0; i < 3; ++i) m.fe[f][i] = fine.face_edges[f][(i + 2) % 3];  // side v_i v_{i+1}
-    const double a = length[m.fe[f][0]], b = length[m.fe[f][1]], c = length[m.fe[f][2]];
-    if (!(a > 0 && b > 0 && c > 0 && a < b + c && b < a + c && c < a + b))
-      throw InvalidInput("coarsen_intrinsic: face " + std::to_string(f) + " violates the triangle inequality");
-  }
-  m.twin.assign(3 * fine.n_faces, -1);
-  m.edge_he.assign(fine.n_edges, -1);
-  for (int h = 0; h < 3 * fine.n_faces; ++h) {
-    const int e = m.edge(h);
-    if (m.edge_he[e] < 0) {
-      m.edge_he[e] = h;
-    } else {
-      m.twin[h] = m.edge_he[e];
-      m.twin[m.edge_he[e]] = h;
-    }
   }
   m.out_he.assign(fine.n_vertices, -1);
   for (int f = 0; f < fine.n_faces; ++f) m.set_out(f);

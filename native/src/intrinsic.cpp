@@ -1,6 +1,7 @@
 #include "hqd/intrinsic.h"
 
 #include "hqd/errors.h"
+#include "halfedges.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,23 +11,12 @@ namespace hqd {
 
 namespace {
 
-// Cotangent of the angle opposite side a in a triangle with sides a, b, c.
-double cot_opposite(double a, double b, double c) {
-  const double s = (a + b + c) * (-a + b + c) * (a - b + c) * (a + b - c);
-  const double area4 = std::sqrt(std::max(s, 0.0));  // 4 * area
-  if (!(area4 > 0.0)) return 0.0;
-  return (b * b + c * c - a * a) / area4;
-}
+using detail::cot_opposite;
 
-// A mutable triangulation: corners fv[f][i], half-edge 3f + i goes fv[f][i] -> fv[f][i+1] and
-// lies on edge fe[f][i]; twin[] pairs the half-edges of each edge.
-struct Mutable {
-  std::vector<std::array<int, 3>> fv, fe;
-  std::vector<int> twin, edge_he, valence;
-  std::vector<double> len;
+// A mutable triangulation (detail::Halfedges) with its vertices' valences.
+struct Mutable : detail::Halfedges {
+  std::vector<int> valence;
 
-  int from(int h) const { return fv[h / 3][h % 3]; }
-  int edge(int h) const { return fe[h / 3][h % 3]; }
   double cot_at(int h) const {  // the angle opposite half-edge h in its face
     const int f = h / 3, i = h % 3;
     return cot_opposite(len[fe[f][i]], len[fe[f][(i + 1) % 3]], len[fe[f][(i + 2) % 3]]);
@@ -61,26 +51,7 @@ IntrinsicTriangulation intrinsic_delaunay(const Connectivity& conn, const std::v
     throw InvalidInput("intrinsic_delaunay: " + std::to_string(length.size()) + " lengths for " +
                        std::to_string(conn.n_edges) + " edges");
   Mutable m;
-  m.len = length;
-  m.fv = conn.face_vertices;
-  m.fe.resize(conn.n_faces);
-  for (int f = 0; f < conn.n_faces; ++f) {
-    for (int i = 0; i < 3; ++i) m.fe[f][i] = conn.face_edges[f][(i + 2) % 3];  // side v_i v_{i+1}
-    const double a = length[m.fe[f][0]], b = length[m.fe[f][1]], c = length[m.fe[f][2]];
-    if (!(a > 0 && b > 0 && c > 0 && a < b + c && b < a + c && c < a + b))
-      throw InvalidInput("intrinsic_delaunay: face " + std::to_string(f) + " violates the triangle inequality");
-  }
-  m.twin.assign(3 * conn.n_faces, -1);
-  m.edge_he.assign(conn.n_edges, -1);
-  for (int h = 0; h < 3 * conn.n_faces; ++h) {
-    const int e = m.edge(h);
-    if (m.edge_he[e] < 0) {
-      m.edge_he[e] = h;
-    } else {
-      m.twin[h] = m.edge_he[e];
-      m.twin[m.edge_he[e]] = h;
-    }
-  }
+  m.build(conn, length, "intrinsic_delaunay");
   m.valence.assign(conn.n_vertices, 0);
   for (int v = 0; v < conn.n_vertices; ++v) m.valence[v] = conn.valence(v);
 
