@@ -17,6 +17,8 @@ Options (after `--`):
     --out OUT.blend|OUT.obj   save the result (the OBJ has the HQD UVs as vt)
     --render PREVIEW.png   checker preview rendered with Cycles on the CPU
     --width W --height H --samples S   render size (default 480 x 360, 16 samples)
+    --progress-every S     seconds between progress lines on stderr (default 5, the first after
+                           S, so a short run prints none; 0: at every update; -1: none)
     --summary OUT.json     the run's summary as JSON; a failed run writes one too, {"ok": false,
                            "message", "kind" (input, solver, cancelled, internal), "exit_status"}
     --hqd-path DIR         directory holding the hqd package (if it is not bundled)
@@ -77,6 +79,7 @@ def parse_args(argv):
     p.add_argument("--height", type=int, default=360)
     p.add_argument("--samples", type=int, default=16)
     p.add_argument("--summary")
+    p.add_argument("--progress-every", type=float, default=5.0)
     p.add_argument("--hqd-path")
     args = p.parse_args(argv)
     if args.out and os.path.splitext(args.out)[1].lower() not in (".blend", ".obj"):
@@ -98,6 +101,8 @@ def check_numbers(args):
             raise Failure("--%s must be from 4 to 65536 pixels, got %d" % (name, getattr(args, name)))
     if args.samples < 1:
         raise Failure("--samples must be 1 or more, got %d" % args.samples)
+    if not math.isfinite(args.progress_every):
+        raise Failure("--progress-every must be a number of seconds, got %r" % args.progress_every)
     if not args.uv_name or len(args.uv_name.encode("utf-8")) > 63:
         raise Failure("--uv-name must be 1 to 63 bytes long, got %r" % args.uv_name)
 
@@ -392,6 +397,7 @@ def render_preview(obj, path, uv_name, width, height, samples):
 
 def run(args):
     package, ops_module = addon_modules(args.hqd_path)
+    ops_module.BACKGROUND_PROGRESS_EVERY = args.progress_every
     if args.mesh:
         obj = import_mesh(args.mesh)
         loops = args.loops or "auto"

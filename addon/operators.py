@@ -4,6 +4,7 @@
 # first; the mesh is written only at the very end, in one place (meshdata.write_results), so an
 # error (self.report({'ERROR'}, ...) and {'CANCELLED'}) leaves the mesh exactly as it was.
 
+import sys
 import threading
 import time
 
@@ -28,6 +29,29 @@ _STAGE_SPAN = {"loops": (0.0, 0.05), "coarse": (0.05, 0.15), "stage1": (0.05, 0.
 _STAGE_NAMES = {"loops": "finding loops", "coarse": "diffusion on the coarser mesh", "stage1": "diffusion, step 1 of 3",
                 "stage2": "diffusion, step 2 of 3", "stage3": "diffusion, step 3 of 3",
                 "natural coordinates": "natural coordinates", "starting": "starting"}
+
+# Seconds between progress lines of a background run (headless.py --progress-every); < 0: none.
+BACKGROUND_PROGRESS_EVERY = 5.0
+
+
+class _ProgressLines:
+    """One "hqd_uv: NN% <stage>" line on stderr every `every` seconds, the first after that long,
+    so a short run prints none (as the CLI in a log); `every` < 0 prints nothing."""
+
+    def __init__(self, every):
+        self.every = every
+        self.last = time.perf_counter()
+
+    def __call__(self, stage, overall):
+        if self.every < 0:
+            return
+        now = time.perf_counter()
+        if now - self.last < self.every:
+            return
+        self.last = now
+        sys.stderr.write("hqd_uv: %3.0f%%  %s\n" % (100.0 * overall, _stage_name(stage)))
+        sys.stderr.flush()
+
 
 def _stage_name(stage):
     if stage.startswith("rerun "):  # the pole relief's second run, with lower loop weights
@@ -288,10 +312,15 @@ class HQD_OT_parameterize(bpy.types.Operator):
             return {'CANCELLED'}
         wm = context.window_manager
         wm.progress_begin(0.0, 1.0)
+        # Blender shows no progress in background mode: lines on stderr instead.
+        printer = _ProgressLines(BACKGROUND_PROGRESS_EVERY) if bpy.app.background else None
 
         def progress(stage, fraction):
             ok = job.progress(stage, fraction)
-            wm.progress_update(job.overall())
+            overall = job.overall()
+            wm.progress_update(overall)
+            if printer is not None:
+                printer(stage, overall)
             return ok
 
         try:

@@ -107,6 +107,15 @@ def off_input():
     rc, so, se = headless("--mesh", off, "--loops", "auto", "--tolerance", "1e-5")
     assert rc == 0, "exit %d\n%s" % (rc, se[-2000:])
     assert any(l.startswith("hqd_uv: genus2: genus 2") for l in so.splitlines()), so[-1000:]
+    # A short run prints no progress line (the first comes after 5 s); at every update, the
+    # lines name the stages in order and their percentages never go back.
+    assert not [l for l in se.splitlines() if l.startswith("hqd_uv: ")], se[-1000:]
+    rc, so, se = headless("--mesh", off, "--loops", "auto", "--progress-every", "0")
+    assert rc == 0, "exit %d\n%s" % (rc, se[-2000:])
+    lines = [l for l in se.splitlines() if l.startswith("hqd_uv: ")]
+    percents = [float(l.split()[1].rstrip("%")) for l in lines]
+    assert len(lines) >= 3 and percents == sorted(percents), lines[:20]
+    assert any("diffusion" in l for l in lines) and any("finding loops" in l for l in lines), lines[:20]
 
 
 def blend_with_seams():
@@ -226,6 +235,7 @@ def refused_before_the_run():
         (("--mesh", src, "--out", os.path.join(tmp, "no", "such", "x.obj")), "there is no folder"),
         (("--mesh", src, "--render", os.path.join(tmp, "no", "such", "x.png")), "there is no folder"),
         (("--mesh", src, "--out", tmp), "--out must end in"),
+        (("--mesh", src, "--progress-every", "nan"), "--progress-every must be a number"),
         (("--mesh", src, "--out", os.path.join(tmp, ".", "genus2.obj")), "is an input of this run"),
         (("--mesh", src, "--out", os.path.join(tmp, "a.obj"), "--summary", os.path.join(tmp, "a.obj")),
          "--summary and --out name the same file"),
