@@ -27,7 +27,7 @@ class Escape {
     save_.clear();
     left_ = opts_.max_moves_tried;
     bool found = false;
-    for (int depth = 1; depth <= opts_.max_moves && !found && left_ > 0; ++depth) found = search(depth, true);
+    for (int depth = 1; depth <= opts_.max_sequence_length && !found && left_ > 0; ++depth) found = search(depth, true);
     for (int v : seen_) ring_[v] = -1;
     return found ? path_ : 0;
   }
@@ -148,7 +148,7 @@ PoleEscapeResult escape_poles(const Connectivity& c, const std::vector<double>& 
   for (const Singularity& s : classify(c, F, tau).poles)
     if (!s.is_face) poles.push_back(s.id);
   r.poles_before = r.poles_left = static_cast<int>(poles.size());
-  if (poles.empty() || opts.max_moves < 1 || opts.radius < 1 || r.poles_before > opts.max_poles) return r;
+  if (poles.empty() || opts.max_sequence_length < 1 || opts.radius < 1 || r.poles_before > opts.max_poles) return r;
   Escape e(c, alpha, F, tau, opts);
   for (int p : poles)
     if (vertex_index(c, F, p, tau) > 0) r.moves += e.run(p);  // else taken by an earlier sequence

@@ -87,7 +87,7 @@ TEST(PoleEscape, TakesTheFirstStartsPoleAwayOnGenus4) {
   EXPECT_EQ(r.poles_before, vertex_poles(before));
   EXPECT_EQ(r.escaped, r.poles_before);
   EXPECT_GT(r.moves, 0);
-  EXPECT_LE(r.moves, eo.max_moves * r.poles_before);
+  EXPECT_LE(r.moves, eo.max_sequence_length * r.poles_before);
   EXPECT_EQ(r.poles_left, 0);
   const Classification after = classify(wc, F, a.tau);
   EXPECT_TRUE(after.poles.empty());
@@ -137,7 +137,7 @@ TEST(PoleEscape, TakesTheFirstStartsPoleAwayOnGenus4) {
   }
   std::vector<double> G = F2;
   PoleEscapeOptions shorter = eo;
-  shorter.max_moves = r.moves - 1;
+  shorter.max_sequence_length = r.moves - 1;
   EXPECT_EQ(escape_poles(wc, a.alpha, G, a.tau, shorter).escaped, 0);
   EXPECT_TRUE(G == F2);
 }

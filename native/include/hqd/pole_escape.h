@@ -19,7 +19,7 @@
 //   - at each vertex each sector that may decrease, with the step that is optimal for that
 //     sector (when it lowers the energy and comes before the first event), then the step to the
 //     first event;
-//   - sequences of 1, 2, ... up to `max_moves` moves, depth first, nearest vertices first, until
+//   - sequences of 1, 2, ... up to `max_sequence_length` moves, depth first, nearest vertices first, until
 //     no vertex within radius + 1 rings of p and no face at a vertex within `radius` rings has a
 //     positive index (the moves change no other index: the index sum being fixed, the pole has
 //     been cancelled against zeros, not moved away), or `max_moves_tried` are spent.
@@ -42,7 +42,7 @@
 namespace hqd {
 
 struct PoleEscapeOptions {
-  int max_moves = 3;  ///< longest sequence tried
+  int max_sequence_length = 3;  ///< longest sequence of moves tried (DiffusionOptions::max_moves is a cap on all moves)
   int radius = 1;     ///< moves at vertices within this many rings of the pole
   /// Moves tried per pole (each applied and undone; a deeper pass tries its prefixes again)
   /// before the pole is left as it is.
