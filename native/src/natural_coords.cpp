@@ -2384,8 +2384,6 @@ NaturalCoordsResult natural_coordinates_on(const Connectivity& conn, const std::
       out.seam_edges.push_back(e);
     }
   out.cut = check_cut(conn, seam);
-  out.cut_euler_characteristic = out.cut.euler_characteristic;
-  out.cut_connected = out.cut.components == 1;
   if (!out.cut.is_disk()) throw SolverError("the seam does not cut the input mesh into a disk");
 
   // ---- conformal relaxation around the anchors ------------------------------------------

@@ -150,8 +150,6 @@ ParameterizeResult parameterize(const TriMesh& mesh, const MeshReport& report, c
     std::vector<char> cut(conn.n_edges, 0);
     for (int e : r.coords.seam_edges) cut[e] = 1;
     r.coords.cut = check_cut(conn, cut);
-    r.coords.cut_euler_characteristic = r.coords.cut.euler_characteristic;
-    r.coords.cut_connected = r.coords.cut.components == 1;
     if (!r.coords.cut.is_disk())
       r.warnings.push_back((r.coords.cut.components == 1
                                 ? std::string("the seam on the input leaves one piece that is not a disk")

@@ -109,8 +109,8 @@ void expect_topology(const TriMesh& mesh, const Connectivity& c, const NaturalCo
   ASSERT_EQ(static_cast<int>(r.corner_uv.size()), c.n_faces);
   ASSERT_EQ(static_cast<int>(r.seam_arc_of_edge.size()), c.n_edges);
   // The cut is a disk: connected, Euler characteristic 1 (the library's and an independent count).
-  EXPECT_TRUE(r.cut_connected);
-  EXPECT_EQ(r.cut_euler_characteristic, 1);
+  EXPECT_EQ(r.cut.components, 1);
+  EXPECT_EQ(r.cut.euler_characteristic, 1);
   std::vector<char> seam(c.n_edges, 0);
   for (int e : r.seam_edges) seam[e] = 1;
   int arc_edges = 0;

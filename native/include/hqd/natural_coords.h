@@ -288,8 +288,6 @@ struct NaturalCoordsResult {
   std::vector<std::string> warnings;     ///< e.g. coincident zeros that could not be merged
   UvMetrics metrics;
   CutCheck cut;                       ///< the input mesh cut along seam_edges (a disk)
-  int cut_euler_characteristic = 0;   ///< = cut.euler_characteristic
-  bool cut_connected = false;         ///< = (cut.components == 1)
   // Diagnostics of the working mesh (input + tripod vertices).
   int working_vertices = 0;
   int working_faces = 0;
